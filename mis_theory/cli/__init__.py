@@ -1,0 +1,69 @@
+"""The ``mis-theory`` command line.
+
+Each sub-command lives in its own module ``mis_theory.cli.<name>`` exposing
+``register(subparsers)``; the parser it adds sets ``func=run`` with ``run(args) -> int``.
+Modules are imported only when the command line is built, so ``import mis_theory`` stays cheap.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from mis_theory.cli.common import CLIError
+
+__all__ = ["main", "build_parser", "SUBCOMMANDS"]
+
+# Order is the order shown in ``mis-theory --help``.
+SUBCOMMANDS: tuple[str, ...] = (
+    "verify",
+    "divergence",
+    "bound",
+    "lqg_means",
+    "lqg",
+    "mountain_car",
+    "cartpole",
+    "notebooks",
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from mis_theory import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="mis-theory",
+        description="OPTIMIST theory in code: divergences, MIS bounds, agents and checked claims.",
+    )
+    parser.add_argument("--version", action="version", version=f"mis-theory {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in SUBCOMMANDS:
+        try:
+            module = importlib.import_module(f"mis_theory.cli.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"mis_theory.cli.{name}":
+                continue  # sub-command not part of this build
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit status (0 ok, 1 a check failed, 2 a usage error)."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(list(argv) if argv is not None else None)
+    except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help
+        return int(exc.code) if isinstance(exc.code, int) else 2
+    if not getattr(args, "func", None):
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return int(args.func(args))
+    except CLIError as exc:
+        print(f"mis-theory {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except (ValueError, TypeError) as exc:
+        print(f"mis-theory {args.command}: error: {exc}", file=sys.stderr)
+        return 2

@@ -1,0 +1,217 @@
+r"""Exact Rényi divergences between Gaussians.
+
+For :math:`P = \mathcal N(\mu_P, \Sigma_P)`, :math:`Q = \mathcal N(\mu_Q, \Sigma_Q)` and
+order :math:`\alpha > 0`, with :math:`\Sigma_\alpha = \alpha \Sigma_Q + (1-\alpha)\Sigma_P`,
+
+.. math::
+    D_\alpha(P\|Q) = \frac{\alpha}{2} (\mu_P-\mu_Q)^\top \Sigma_\alpha^{-1} (\mu_P-\mu_Q)
+    - \frac{1}{2(\alpha-1)} \log \frac{|\Sigma_\alpha|}{|\Sigma_P|^{1-\alpha} |\Sigma_Q|^{\alpha}}
+
+when :math:`\Sigma_\alpha` is positive definite, and :math:`+\infty` otherwise (only possible
+for :math:`\alpha > 1`). :math:`\alpha = 1` is the Kullback-Leibler limit.
+
+Erratum: seed eq. (5.4) prints the quadratic coefficient as :math:`1/\alpha`; the correct one
+is :math:`\alpha/2` (Gil et al. 2013). For unit variances and :math:`\alpha = 2` the seed gives
+:math:`d_2 = e^{\Delta^2/2}` while :math:`E_Q[(p/q)^2] = e^{\Delta^2}`. See claim
+``eq-5.4-gaussian-renyi`` in ``proofs_checks``.
+
+Computation. With :math:`\Sigma_Q = L L^\top` (Cholesky), let
+:math:`S = L^{-1}\Sigma_P L^{-\top}` have eigenvalues :math:`\lambda_i` and eigenvectors
+:math:`U`, and :math:`y = U^\top L^{-1}(\mu_P-\mu_Q)`. Writing :math:`u = \alpha - 1`,
+
+.. math::
+    D_\alpha = \frac{\alpha}{2}\sum_i \frac{y_i^2}{1 - u(\lambda_i - 1)}
+    - \frac12 \sum_i \Bigl[\frac{\log(1 + u(1-\lambda_i))}{u} + \log\lambda_i\Bigr],
+
+which is finite iff :math:`1 + u(1-\lambda_i) > 0` for every i. ``log1p(x)/u`` is evaluated
+without cancellation, so the limit :math:`\alpha \to 1` (KL) is continuous to machine
+precision. Only triangular solves, a Cholesky factor and a symmetric eigendecomposition are
+used: never an inverse or a determinant.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import solve_triangular
+
+from mis_theory._validation import check_alpha
+from mis_theory.distributions import Gaussian, GaussianBatch
+
+__all__ = [
+    "renyi_divergence",
+    "exp_renyi_divergence",
+    "kl_divergence",
+    "renyi_divergence_matrix",
+    "renyi_finite",
+    "whitened_spectrum",
+]
+
+
+def _check_pair(p: Gaussian, q: Gaussian) -> None:
+    if not isinstance(p, Gaussian) or not isinstance(q, Gaussian):
+        raise TypeError(
+            f"p and q must be Gaussian, got {type(p).__name__} and {type(q).__name__}; "
+            "for a mixture q use mis_theory.mixture"
+        )
+    if p.dim != q.dim:
+        raise ValueError(f"p has dimension {p.dim} but q has dimension {q.dim}; they must match")
+
+
+def whitened_spectrum(p: Gaussian, q: Gaussian) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    r"""Eigenvalues :math:`\lambda` of :math:`L_Q^{-1}\Sigma_P L_Q^{-\top}` and the whitened mean gap.
+
+    Returns
+    -------
+    lam : ndarray, shape (d,)
+        Generalised eigenvalues of :math:`(\Sigma_P, \Sigma_Q)`.
+    y : ndarray, shape (d,)
+        :math:`U^\top L_Q^{-1}(\mu_P - \mu_Q)` in the eigenbasis.
+    """
+    _check_pair(p, q)
+    delta = p.mean - q.mean
+    if p.is_diagonal and q.is_diagonal:
+        return p.variances / q.variances, delta / np.sqrt(q.variances)
+    lq = q.chol
+    a = solve_triangular(lq, p.chol, lower=True, check_finite=False)  # L_Q^{-1} L_P
+    s = a @ a.T
+    s = 0.5 * (s + s.T)
+    lam, vec = np.linalg.eigh(s)
+    w = solve_triangular(lq, delta, lower=True, check_finite=False)
+    return lam, vec.T @ w
+
+
+def _divergence_from_spectrum(
+    lam: NDArray[np.float64], y2: NDArray[np.float64], alpha: float, axis: int = -1
+) -> NDArray[np.float64]:
+    """Vectorised core: lam and y2 (squared whitened gaps) broadcast; reduce over ``axis``."""
+    u = alpha - 1.0
+    denom = 1.0 - u * (lam - 1.0)  # = alpha + (1 - alpha) * lam
+    finite = np.all(denom > 0.0, axis=axis)
+    safe = np.where(denom > 0.0, denom, 1.0)
+    quad = 0.5 * alpha * np.sum(y2 / safe, axis=axis)
+    if u == 0.0:
+        logterm = 1.0 - lam
+    else:
+        logterm = np.log1p(np.where(denom > 0.0, u * (1.0 - lam), 0.0)) / u
+    with np.errstate(divide="ignore"):
+        loglam = np.log(lam)
+    det = -0.5 * np.sum(logterm + loglam, axis=axis)
+    out = quad + det
+    # Round-off can make a true zero come out as -1e-17; the divergence is non-negative.
+    out = np.maximum(out, 0.0)
+    return np.where(finite, out, np.inf)
+
+
+def renyi_divergence(p: Gaussian, q: Gaussian, alpha: float) -> float:
+    r"""Exact :math:`D_\alpha(P\|Q)` in nats between two Gaussians (seed eq. (5.4), corrected).
+
+    Parameters
+    ----------
+    p, q : Gaussian
+        Target and behavioural distribution, of the same dimension.
+    alpha : float
+        Order :math:`\alpha > 0`; ``alpha == 1`` gives the KL divergence.
+
+    Returns
+    -------
+    float
+        :math:`D_\alpha(P\|Q) \in [0, +\infty]`; ``inf`` exactly when
+        :math:`\alpha\Sigma_Q + (1-\alpha)\Sigma_P` is not positive definite.
+
+    Notes
+    -----
+    The seed's eq. (5.4) has the quadratic coefficient :math:`1/\alpha`; the correct one is
+    :math:`\alpha/2` (erratum ``eq-5.4-gaussian-renyi``).
+    """
+    a = check_alpha(alpha)
+    lam, y = whitened_spectrum(p, q)
+    return float(_divergence_from_spectrum(lam, y * y, a))
+
+
+def exp_renyi_divergence(p: Gaussian, q: Gaussian, alpha: float) -> float:
+    r""":math:`d_\alpha(P\|Q) = \exp D_\alpha(P\|Q)` (seed eq. (2.42)); may be ``inf``.
+
+    Overflow of ``exp`` for huge but finite divergences also returns ``inf``; use
+    :func:`renyi_divergence` for log values.
+    """
+    D = renyi_divergence(p, q, alpha)
+    return math.inf if D > 709.0 else math.exp(D)
+
+
+def kl_divergence(p: Gaussian, q: Gaussian) -> float:
+    r"""Kullback-Leibler divergence :math:`\mathrm{KL}(P\|Q) = \lim_{\alpha\to1} D_\alpha`."""
+    return renyi_divergence(p, q, 1.0)
+
+
+def renyi_finite(p: Gaussian, q: Gaussian, alpha: float) -> bool:
+    r"""True iff :math:`D_\alpha(P\|Q) < \infty`, i.e. :math:`\alpha\Sigma_Q + (1-\alpha)\Sigma_P \succ 0`."""
+    a = check_alpha(alpha)
+    lam, _ = whitened_spectrum(p, q)
+    return bool(np.all(1.0 - (a - 1.0) * (lam - 1.0) > 0.0))
+
+
+def renyi_divergence_matrix(
+    targets: GaussianBatch, behaviours: GaussianBatch, alpha: float
+) -> NDArray[np.float64]:
+    r"""Pairwise :math:`D_\alpha(P_k\|Q_j)` for K targets and J behaviours.
+
+    Parameters
+    ----------
+    targets : GaussianBatch
+        K Gaussians :math:`P_k`.
+    behaviours : GaussianBatch
+        J Gaussians :math:`Q_j` of the same dimension.
+    alpha : float
+        Order > 0.
+
+    Returns
+    -------
+    ndarray, shape (K, J)
+        Entries in :math:`[0, +\infty]`.
+
+    Notes
+    -----
+    Diagonal batches use a vectorised path (a K x J x d array, in row blocks): about 0.2 s for
+    K = J = 2000 in d = 4 (``benchmarks/bench_renyi.py``). Shared-covariance batches reduce to
+    a scaled Mahalanobis distance. Full covariances loop over pairs.
+    """
+    a = check_alpha(alpha)
+    if not isinstance(targets, GaussianBatch) or not isinstance(behaviours, GaussianBatch):
+        raise TypeError("targets and behaviours must be GaussianBatch instances")
+    if targets.dim != behaviours.dim:
+        raise ValueError(
+            f"targets have dimension {targets.dim} but behaviours {behaviours.dim}; they must match"
+        )
+    K, J, d = targets.n, behaviours.n, targets.dim
+    out = np.empty((K, J))
+    if targets.is_diagonal and behaviours.is_diagonal:
+        vp, vq = targets.variances, behaviours.variances
+        same = (
+            targets.shared_covariance
+            and behaviours.shared_covariance
+            and np.array_equal(vp[0], vq[0])
+        )
+        block = max(1, int(2_000_000 // max(1, J * d)))
+        if same:
+            scale = 0.5 * a / vq[0]
+            for s in range(0, K, block):
+                e = min(K, s + block)
+                diff = targets.means[s:e, None, :] - behaviours.means[None, :, :]
+                out[s:e] = np.sum(diff * diff * scale, axis=-1)
+            return out
+        for s in range(0, K, block):
+            e = min(K, s + block)
+            lam = vp[s:e, None, :] / vq[None, :, :]
+            diff = targets.means[s:e, None, :] - behaviours.means[None, :, :]
+            y2 = diff * diff / vq[None, :, :]
+            out[s:e] = _divergence_from_spectrum(lam, y2, a)
+        return out
+    for k in range(K):
+        pk = targets[k]
+        for j in range(J):
+            lam, y = whitened_spectrum(pk, behaviours[j])
+            out[k, j] = _divergence_from_spectrum(lam, y * y, a)
+    return out
