@@ -1,0 +1,267 @@
+"""Exact Gaussian Rényi divergences against independent references.
+
+References: ``mpmath.quad`` at 50 digits (1-D), ``scipy.integrate.dblquad`` (2-D), Monte
+Carlo (d = 3). Properties (hypothesis): non-negativity, zero iff equal, monotonicity in
+alpha, the KL limit, invariance under a shared affine map.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import mpmath as mp
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy import integrate
+
+from mis_theory import (
+    Gaussian,
+    GaussianBatch,
+    exp_renyi_divergence,
+    kl_divergence,
+    renyi_divergence,
+    renyi_divergence_matrix,
+    renyi_finite,
+)
+
+
+def _mp_renyi_1d(mp_, sp, mq, sq, alpha, dps=50):
+    """D_alpha between 1-D normals by mpmath.quad at ``dps`` digits (independent of the code)."""
+    with mp.workdps(dps):
+        mp_, sp, mq, sq, a = (mp.mpf(str(v)) for v in (mp_, sp, mq, sq, alpha))
+
+        def logn(x, m, s):
+            return -((x - m) ** 2) / (2 * s**2) - mp.log(s) - mp.log(2 * mp.pi) / 2
+
+        pts = sorted({mp_ - 30 * sp, mp_, mq, mp_ + 30 * sp})
+        pts = [-mp.inf] + pts + [mp.inf]
+        if a == 1:
+            val = mp.quad(
+                lambda x: mp.exp(logn(x, mp_, sp)) * (logn(x, mp_, sp) - logn(x, mq, sq)), pts
+            )
+            return val
+        integral = mp.quad(lambda x: mp.exp(a * logn(x, mp_, sp) + (1 - a) * logn(x, mq, sq)), pts)
+        return mp.log(integral) / (a - 1)
+
+
+@pytest.mark.parametrize(
+    ("mp_", "sp", "mq", "sq", "alpha"),
+    [
+        (0.0, 1.0, 1.0, 1.0, 2.0),
+        (0.3, 0.7, -0.4, 1.3, 2.0),
+        (0.3, 0.7, -0.4, 1.3, 0.5),
+        (1.5, 1.2, 0.0, 1.0, 1.0),
+        (1.5, 1.2, 0.0, 1.0, 1.5),
+        (-2.0, 0.2, 0.5, 0.9, 3.0),
+        (0.0, 1e-3, 0.0, 1.0, 2.0),
+        (0.1, 1.0, 0.0, 0.8, 1.0 + 1e-7),
+    ],
+)
+def test_matches_mpmath_quad_1d(mp_, sp, mq, sq, alpha):
+    ref = _mp_renyi_1d(mp_, sp, mq, sq, alpha)
+    got = renyi_divergence(Gaussian(mp_, sp**2), Gaussian(mq, sq**2), alpha)
+    assert abs(got - float(ref)) <= 1e-12 * max(1.0, abs(float(ref)))
+
+
+def test_seed_eq_5_4_coefficient_is_wrong():
+    """Seed eq. (5.4) uses 1/alpha on the quadratic term; quadrature sides with alpha/2."""
+    ref = float(_mp_renyi_1d(0.0, 1.0, 1.0, 1.0, 2.0))
+    seed_value = (1 / 2.0) * 1.0  # (1/alpha) * dmu^2 / sigma^2, log-det term zero
+    assert abs(ref - 1.0) < 1e-30 + 1e-12
+    assert abs(seed_value - ref) > 0.4
+    assert renyi_divergence(Gaussian(0.0, 1.0), Gaussian(1.0, 1.0), 2.0) == pytest.approx(1.0)
+
+
+def test_matches_scipy_dblquad_2d_full_covariance():
+    p = Gaussian([0.3, -0.2], [[0.8, 0.3], [0.3, 0.6]])
+    q = Gaussian([-0.1, 0.4], [[1.2, -0.2], [-0.2, 0.9]])
+    for alpha in (0.5, 1.7, 2.0):
+
+        def integrand(y, x, a=alpha):
+            z = np.array([x, y])
+            return math.exp(a * p.logpdf(z) + (1 - a) * q.logpdf(z))
+
+        val, err = integrate.dblquad(integrand, -12, 12, -12, 12, epsabs=1e-12, epsrel=1e-12)
+        ref = math.log(val) / (alpha - 1)
+        assert renyi_divergence(p, q, alpha) == pytest.approx(ref, rel=1e-8, abs=1e-10)
+
+
+def test_matches_monte_carlo_3d():
+    """MC estimate of d_2 from 400k samples of Q; 6-sigma tolerance (false alarm < 1e-8)."""
+    rng = np.random.default_rng(7)
+    p = Gaussian([0.2, 0.0, -0.1], [[1.0, 0.2, 0.0], [0.2, 0.9, 0.1], [0.0, 0.1, 1.1]])
+    q = Gaussian([0.0, 0.1, 0.0], np.array([1.3, 1.2, 1.4]))
+    z = q.sample(400_000, rng)
+    w2 = np.exp(2 * (p.logpdf(z) - q.logpdf(z)))
+    est, se = w2.mean(), w2.std(ddof=1) / math.sqrt(z.shape[0])
+    assert abs(est - exp_renyi_divergence(p, q, 2.0)) < 6 * se
+
+
+def test_kl_closed_form_matches_mpmath():
+    ref = _mp_renyi_1d(0.5, 2.0, -1.0, 1.5, 1)
+    assert kl_divergence(Gaussian(0.5, 4.0), Gaussian(-1.0, 2.25)) == pytest.approx(
+        float(ref), rel=1e-13
+    )
+
+
+def test_infinite_region_returns_inf_without_warnings():
+    p, q = Gaussian(0.0, 4.0), Gaussian(0.0, 1.0)  # sigma_p = 2 sigma_q
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert renyi_divergence(p, q, 2.0) == math.inf
+        assert exp_renyi_divergence(p, q, 2.0) == math.inf
+        assert not renyi_finite(p, q, 2.0)
+        # finite just inside sigma_p^2 < alpha/(alpha-1) sigma_q^2 = 2
+        assert math.isfinite(renyi_divergence(Gaussian(0.0, 1.99), q, 2.0))
+        # alpha < 1 is always finite
+        assert math.isfinite(renyi_divergence(p, q, 0.5))
+
+
+def test_inf_boundary_is_alpha_over_alpha_minus_one():
+    q = Gaussian(0.0, 1.0)
+    for alpha in (1.5, 2.0, 3.0, 11.0):
+        ratio2 = alpha / (alpha - 1)
+        assert math.isfinite(renyi_divergence(Gaussian(0.0, ratio2 * (1 - 1e-9)), q, alpha))
+        assert renyi_divergence(Gaussian(0.0, ratio2 * (1 + 1e-9)), q, alpha) == math.inf
+
+
+def test_extreme_scales_and_high_dimension_no_overflow():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        d_small = renyi_divergence(Gaussian(0.0, 1e-6), Gaussian(0.0, 1.0), 2.0)
+        ref = float(_mp_renyi_1d(0.0, 1e-3, 0.0, 1.0, 2.0))
+        assert d_small == pytest.approx(ref, rel=1e-12)
+        rng = np.random.default_rng(3)
+        a = rng.standard_normal((50, 50))
+        cov_p = a @ a.T / 50 + np.eye(50)
+        cov_q = 2.0 * cov_p
+        p, q = Gaussian(np.zeros(50), cov_p), Gaussian(np.full(50, 0.1), cov_q)
+        # lam = 1/2 in every direction; Sigma_alpha = 2 Sigma_q - Sigma_p = 3 Sigma_p
+        val = renyi_divergence(p, q, 2.0)
+        per_dim = -0.5 * (math.log1p(0.5) + math.log(0.5))
+        quad = float(np.full(50, 0.1) @ np.linalg.solve(3.0 * cov_p, np.full(50, 0.1)))
+        assert val == pytest.approx(50 * per_dim + quad, rel=1e-10)
+        huge = renyi_divergence(
+            Gaussian(np.zeros(50), np.full(50, 1e-6)), Gaussian(np.zeros(50), np.ones(50)), 2.0
+        )
+        assert math.isfinite(huge) and huge > 100
+        # d_2 = exp(D) overflows float64 past D ~ 709: the log value stays exact
+        tiny = Gaussian(np.zeros(50), np.full(50, 1e-14))
+        big = renyi_divergence(tiny, Gaussian(np.zeros(50), np.ones(50)), 2.0)
+        assert big == pytest.approx(-25 * (math.log1p(1 - 1e-14) + math.log(1e-14)), rel=1e-12)
+        assert exp_renyi_divergence(tiny, Gaussian(np.zeros(50), np.ones(50)), 2.0) == math.inf
+
+
+def _gaussians(d: int):
+    mean = st.lists(st.floats(-3, 3), min_size=d, max_size=d)
+    var = st.lists(st.floats(0.2, 3.0), min_size=d, max_size=d)
+    corr = st.floats(-0.6, 0.6)
+    return st.tuples(mean, var, corr)
+
+
+def _build(spec):
+    mean, var, rho = spec
+    d = len(mean)
+    s = np.sqrt(var)
+    c = np.diag(var)
+    if d >= 2:
+        c[0, 1] = c[1, 0] = rho * s[0] * s[1]
+    return Gaussian(np.array(mean), c)
+
+
+@given(_gaussians(2), _gaussians(2), st.floats(0.1, 5.0))
+def test_nonnegative_and_zero_iff_equal(ps, qs, alpha):
+    p, q = _build(ps), _build(qs)
+    assert renyi_divergence(p, q, alpha) >= 0.0
+    assert renyi_divergence(p, p, alpha) == pytest.approx(0.0, abs=1e-12)
+
+
+@given(_gaussians(2), _gaussians(2), st.floats(0.1, 4.0), st.floats(0.01, 2.0))
+def test_non_decreasing_in_alpha(ps, qs, alpha, step):
+    p, q = _build(ps), _build(qs)
+    lo, hi = renyi_divergence(p, q, alpha), renyi_divergence(p, q, alpha + step)
+    if math.isinf(lo):
+        assert math.isinf(hi)
+    else:
+        assert hi >= lo - 1e-10 * max(1.0, abs(lo))
+
+
+@given(_gaussians(2), _gaussians(2))
+def test_alpha_to_one_limit_is_kl(ps, qs):
+    p, q = _build(ps), _build(qs)
+    kl = kl_divergence(p, q)
+    # Independent KL formula: 0.5 [tr(Sq^-1 Sp) + dmu' Sq^-1 dmu - d + log|Sq|/|Sp|] via solve
+    dm = p.mean - q.mean
+    ref = 0.5 * (
+        np.trace(np.linalg.solve(q.cov, p.cov))
+        + dm @ np.linalg.solve(q.cov, dm)
+        - 2
+        + np.linalg.slogdet(q.cov)[1]
+        - np.linalg.slogdet(p.cov)[1]
+    )
+    assert kl == pytest.approx(ref, rel=1e-9, abs=1e-11)
+    for eps in (1e-4, -1e-4):
+        assert renyi_divergence(p, q, 1 + eps) == pytest.approx(kl, rel=1e-2, abs=1e-3)
+
+
+@given(_gaussians(2), _gaussians(2), st.floats(0.2, 3.0), st.integers(0, 10_000))
+def test_invariant_under_shared_affine_map(ps, qs, alpha, seed):
+    p, q = _build(ps), _build(qs)
+    rng = np.random.default_rng(seed)
+    a = rng.standard_normal((2, 2)) + 2 * np.eye(2)
+    b = rng.standard_normal(2)
+    ta = lambda g: Gaussian(a @ g.mean + b, a @ g.cov @ a.T)  # noqa: E731
+    d0, d1 = renyi_divergence(p, q, alpha), renyi_divergence(ta(p), ta(q), alpha)
+    if math.isinf(d0):
+        assert math.isinf(d1)
+    else:
+        assert d1 == pytest.approx(d0, rel=1e-7, abs=1e-9)
+
+
+def test_matrix_matches_pairwise_and_handles_inf():
+    rng = np.random.default_rng(0)
+    means_t, means_b = rng.normal(size=(7, 3)), rng.normal(size=(5, 3))
+    var_t, var_b = rng.uniform(0.2, 2.5, size=(7, 3)), rng.uniform(0.2, 2.5, size=(5, 3))
+    bt, bb = GaussianBatch(means_t, var_t), GaussianBatch(means_b, var_b)
+    for alpha in (0.5, 1.0, 2.0):
+        mat = renyi_divergence_matrix(bt, bb, alpha)
+        for k in range(7):
+            for j in range(5):
+                ref = renyi_divergence(bt[k], bb[j], alpha)
+                assert mat[k, j] == pytest.approx(ref, rel=1e-12) or (
+                    math.isinf(ref) and math.isinf(mat[k, j])
+                )
+    assert np.isinf(renyi_divergence_matrix(bt, bb, 2.0)).any()
+
+
+def test_matrix_shared_covariance_fast_path():
+    rng = np.random.default_rng(1)
+    bt = GaussianBatch(rng.normal(size=(6, 2)), np.array([0.3, 0.5]))
+    bb = GaussianBatch(rng.normal(size=(4, 2)), np.array([0.3, 0.5]))
+    mat = renyi_divergence_matrix(bt, bb, 2.0)
+    ref = np.array([[renyi_divergence(bt[k], bb[j], 2.0) for j in range(4)] for k in range(6)])
+    np.testing.assert_allclose(mat, ref, rtol=1e-12)
+
+
+def test_matrix_full_covariance_path():
+    covs = np.array([[[1.0, 0.3], [0.3, 0.8]], [[0.5, -0.1], [-0.1, 0.4]]])
+    bt = GaussianBatch(np.array([[0.0, 0.0], [1.0, -1.0]]), covs)
+    mat = renyi_divergence_matrix(bt, bt, 1.5)
+    assert mat[0, 0] == pytest.approx(0.0, abs=1e-12)
+    assert mat[0, 1] == pytest.approx(renyi_divergence(bt[0], bt[1], 1.5), rel=1e-12)
+
+
+@pytest.mark.parametrize("alpha", [0.0, -1.0, float("nan"), float("inf")])
+def test_bad_alpha(alpha):
+    with pytest.raises(ValueError, match="alpha"):
+        renyi_divergence(Gaussian(0.0, 1.0), Gaussian(0.0, 1.0), alpha)
+
+
+def test_mismatched_dimensions_and_types():
+    with pytest.raises(ValueError, match="dimension"):
+        renyi_divergence(Gaussian([0.0, 0.0], [1.0, 1.0]), Gaussian(0.0, 1.0), 2.0)
+    with pytest.raises(TypeError, match="Gaussian"):
+        renyi_divergence(Gaussian(0.0, 1.0), 3.0, 2.0)  # type: ignore[arg-type]
