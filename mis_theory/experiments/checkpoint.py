@@ -1,0 +1,207 @@
+"""Atomic per-run checkpoints and the resume guard.
+
+Layout of an experiment directory ``DIR``::
+
+    DIR/checkpoints/manifest.json      {"config_hash": ..., "config": {...}}
+    DIR/checkpoints/<agent>-<run>.npz  one finished run (arms, payoffs, extras, wall time)
+
+A checkpoint is written to a temporary file in the same directory, flushed, fsync'ed and moved
+into place with :func:`os.replace`, which is atomic on POSIX and Windows: a reader (or a
+resumed experiment) sees either no file or a complete one, never a torn write. Resuming with a
+configuration whose hash differs from the manifest's raises :class:`CheckpointMismatchError`
+instead of silently mixing runs of two experiments.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "CheckpointMismatchError",
+    "RunRecord",
+    "checkpoint_dir",
+    "checkpoint_path",
+    "prepare_checkpoint_dir",
+    "save_record",
+    "load_record",
+    "atomic_write_bytes",
+    "atomic_write_text",
+]
+
+_NAME_RE = re.compile(r"^[A-Za-z0-9_.+]+$")
+
+
+class CheckpointMismatchError(ValueError):
+    """The checkpoints in an output directory belong to a different experiment configuration."""
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """The compact outcome of one ``(agent, run)``: what a worker sends back.
+
+    Attributes
+    ----------
+    agent, run
+        Identity of the run.
+    arms : ndarray of int64, shape (T,)
+        Index of the arm pulled at iterations ``t = 0, ..., T - 1``.
+    mu : ndarray of float64, shape (T,)
+        Exact mean payoff of the arm played at each step (what the regret is computed from).
+    payoffs : ndarray of float64, shape (T,)
+        Observed payoffs (used for plots only; regret never uses them).
+    wall_time_s : float
+        Seconds spent inside the agent/environment loop (excludes queueing and pickling).
+    extras : dict of str to ndarray
+        Per-step diagnostics exposed by the agent (for instance ``beta`` of OPTIMIST).
+    """
+
+    agent: str
+    run: int
+    arms: np.ndarray
+    mu: np.ndarray
+    payoffs: np.ndarray
+    wall_time_s: float
+    extras: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def checkpoint_dir(out_dir: str | os.PathLike[str]) -> Path:
+    """``out_dir / "checkpoints"``."""
+    return Path(out_dir) / "checkpoints"
+
+
+def _check_agent_name(agent: str) -> str:
+    if not isinstance(agent, str) or not _NAME_RE.match(agent):
+        raise ValueError(
+            f"agent name {agent!r} cannot be used in a checkpoint file name; "
+            "use letters, digits, '_', '.', '+' only"
+        )
+    return agent
+
+
+def checkpoint_path(out_dir: str | os.PathLike[str], agent: str, run: int) -> Path:
+    """Path of the checkpoint of ``(agent, run)``: ``DIR/checkpoints/<agent>-<run>.npz``."""
+    return checkpoint_dir(out_dir) / f"{_check_agent_name(agent)}-{int(run)}.npz"
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (temporary file in the same folder + os.replace)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
+    """Atomic text write (UTF-8)."""
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def prepare_checkpoint_dir(
+    out_dir: str | os.PathLike[str], config_hash: str, config: dict[str, Any]
+) -> Path:
+    """Create ``DIR/checkpoints`` with its manifest, or check that the existing one matches.
+
+    Raises
+    ------
+    CheckpointMismatchError
+        If ``DIR/checkpoints/manifest.json`` records another configuration hash.
+    """
+    ck = checkpoint_dir(out_dir)
+    manifest = ck / "manifest.json"
+    if manifest.exists():
+        try:
+            old = json.loads(manifest.read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError) as exc:
+            raise CheckpointMismatchError(
+                f"cannot read {manifest} ({exc}); delete {ck} or choose another output directory"
+            ) from exc
+        if old.get("config_hash") != config_hash:
+            raise CheckpointMismatchError(
+                f"refusing to resume: {ck} holds checkpoints of configuration "
+                f"{old.get('config_hash')!r} (config {json.dumps(old.get('config'), sort_keys=True)}), "
+                f"but this experiment has configuration {config_hash!r} "
+                f"(config {json.dumps(config, sort_keys=True)}); use another --out directory "
+                f"or delete {ck} to start over"
+            )
+        return ck
+    ck.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(
+        manifest,
+        json.dumps({"config_hash": config_hash, "config": config}, indent=2, sort_keys=True),
+    )
+    return ck
+
+
+def save_record(out_dir: str | os.PathLike[str], record: RunRecord, config_hash: str) -> Path:
+    """Checkpoint one finished run atomically and return its path."""
+    import io
+
+    path = checkpoint_path(out_dir, record.agent, record.run)
+    arrays: dict[str, np.ndarray] = {
+        "arms": np.asarray(record.arms, dtype=np.int64),
+        "payoffs": np.asarray(record.payoffs, dtype=np.float64),
+        "mu": np.asarray(record.mu, dtype=np.float64),
+        "wall_time_s": np.asarray(record.wall_time_s, dtype=np.float64),
+        "config_hash": np.asarray(config_hash),
+        "agent": np.asarray(record.agent),
+        "run": np.asarray(record.run, dtype=np.int64),
+    }
+    for key, value in record.extras.items():
+        arrays[f"extra__{key}"] = np.asarray(value)
+    buf = io.BytesIO()
+    np.savez(buf, **arrays)
+    atomic_write_bytes(path, buf.getvalue())
+    return path
+
+
+def load_record(
+    out_dir: str | os.PathLike[str], agent: str, run: int, config_hash: str
+) -> RunRecord | None:
+    """Load the checkpoint of ``(agent, run)``; ``None`` when there is none.
+
+    Raises
+    ------
+    CheckpointMismatchError
+        If the file was written by an experiment with another configuration hash.
+    """
+    path = checkpoint_path(out_dir, agent, run)
+    if not path.exists():
+        return None
+    with np.load(path, allow_pickle=False) as data:
+        stored = str(data["config_hash"])
+        if stored != config_hash:
+            raise CheckpointMismatchError(
+                f"checkpoint {path} has configuration hash {stored!r}, expected {config_hash!r}; "
+                "delete it or use another output directory"
+            )
+        extras = {
+            key[len("extra__") :]: np.array(data[key])
+            for key in data.files
+            if key.startswith("extra__")
+        }
+        return RunRecord(
+            agent=str(data["agent"]),
+            run=int(data["run"]),
+            arms=np.array(data["arms"], dtype=np.int64),
+            mu=np.array(data["mu"], dtype=np.float64),
+            payoffs=np.array(data["payoffs"], dtype=np.float64),
+            wall_time_s=float(data["wall_time_s"]),
+            extras=extras,
+        )

@@ -1,0 +1,337 @@
+"""Tests of the experiment runner: seeding, determinism across backends, checkpoints/resume,
+regret from exact means, output schema. The runner's own unit tests use a tiny fake bandit
+(``FakeBandit``) so that they do not depend on the agents; the LQG wiring is tested in
+``tests/cli/test_lqg_cli.py``."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+# Functions of this module travel to loky/dask worker processes by value (the test module is
+# not importable from a worker's sys.path).
+import cloudpickle  # noqa: E402  (installed with joblib/loky)
+import numpy as np
+import pytest
+
+from mis_theory.experiments import (
+    CheckpointMismatchError,
+    ExperimentConfig,
+    PlayResult,
+    cumulative_regret,
+    loglog_slope,
+    mean_ci_curve,
+    run_experiment,
+    summarize,
+)
+from mis_theory.experiments.checkpoint import checkpoint_dir, checkpoint_path
+from mis_theory.experiments.seeding import agent_seed_sequence, env_seed_sequence, run_streams
+
+cloudpickle.register_pickle_by_value(sys.modules[__name__])
+
+
+class FakeBandit:
+    """Gaussian bandit with known means; agents ``greedy`` and ``random``.
+
+    ``greedy`` is epsilon-greedy (epsilon = 0.1, exploration coin from the agent stream);
+    ``random`` pulls uniformly. Payoff noise comes from the environment stream.
+    """
+
+    def __init__(self, params: Mapping[str, Any]) -> None:
+        self.arm_means = np.asarray(params["means"], dtype=np.float64)
+        self.best_mean = float(self.arm_means.max())
+        self.sleep = float(params.get("sleep", 0.0))
+
+    def play(self, agent, horizon, *, agent_rng, env_rng):
+        k = self.arm_means.size
+        sums, counts = np.zeros(k), np.zeros(k)
+        arms = np.empty(horizon, dtype=np.int64)
+        pay = np.empty(horizon)
+        for t in range(horizon):
+            if agent == "random" or agent_rng.random() < 0.1 or t < k:
+                a = int(agent_rng.integers(k)) if t >= k or agent == "random" else t
+            elif agent == "greedy":
+                a = int(np.argmax(sums / np.maximum(counts, 1)))
+            else:
+                raise ValueError(f"unknown agent {agent!r}")
+            y = self.arm_means[a] + 0.1 * env_rng.standard_normal()
+            sums[a] += y
+            counts[a] += 1
+            arms[t], pay[t] = a, y
+        if self.sleep:
+            time.sleep(self.sleep)
+        return PlayResult(arms=arms, payoffs=pay, extras={"counts": counts})
+
+
+def make_fake(params: Mapping[str, Any]) -> FakeBandit:
+    return FakeBandit(params)
+
+
+def fake_config(horizon: int = 60, sleep: float = 0.0) -> ExperimentConfig:
+    return ExperimentConfig(
+        name="fake",
+        params={"means": [0.1, 0.5, 0.3, 0.45], "sleep": sleep},
+        horizon=horizon,
+        problem_factory=make_fake,
+    )
+
+
+AGENTS = ["greedy", "random"]
+
+
+def _numbers(result) -> dict[str, np.ndarray]:
+    return {
+        a: np.stack([np.concatenate([r.arms, r.payoffs]) for r in result.records[a]])
+        for a in AGENTS
+    }
+
+
+def _strip_times(obj: Any) -> Any:
+    """results.json without the wall-clock fields (which legitimately differ)."""
+    if isinstance(obj, dict):
+        return {k: _strip_times(v) for k, v in obj.items() if not k.startswith("wall_time")}
+    if isinstance(obj, list):
+        return [_strip_times(v) for v in obj]
+    return obj
+
+
+# ----------------------------------------------------------------------------- seeding
+def test_streams_are_spawned_children_of_the_master_seed():
+    """Spawn key (r, 0) is exactly SeedSequence(seed).spawn(r+1)[r].spawn(1)[0]."""
+    seed = 1234
+    for r in range(3):
+        child = np.random.SeedSequence(seed).spawn(r + 1)[r].spawn(1)[0]
+        np.testing.assert_array_equal(
+            child.generate_state(4), env_seed_sequence(seed, r).generate_state(4)
+        )
+
+
+def test_environment_stream_shared_by_agents_agent_streams_distinct():
+    a1, e1 = run_streams(7, "greedy", 2)
+    a2, e2 = run_streams(7, "random", 2)
+    _, e3 = run_streams(7, "greedy", 3)
+    x1, x2, x3 = e1.standard_normal(5), e2.standard_normal(5), e3.standard_normal(5)
+    np.testing.assert_array_equal(x1, x2)  # common random numbers across agents
+    assert not np.array_equal(x1, x3)
+    assert not np.array_equal(a1.standard_normal(5), a2.standard_normal(5))
+    s = agent_seed_sequence(7, "greedy", 2).generate_state(2)
+    assert not np.array_equal(s, env_seed_sequence(7, 2).generate_state(2))
+
+
+# ----------------------------------------------------------------------------- regret
+def test_cumulative_regret_from_exact_means_by_hand():
+    means = np.array([0.2, 0.7, 0.5])
+    arms = np.array([0, 1, 2, 2, 1])
+    # gaps 0.5, 0, 0.2, 0.2, 0 -> cumulative 0.5, 0.5, 0.7, 0.9, 0.9
+    np.testing.assert_allclose(
+        cumulative_regret(means[arms], means.max()), [0.5, 0.5, 0.7, 0.9, 0.9], rtol=0, atol=1e-15
+    )
+    with pytest.raises(ValueError, match="best_mean"):
+        cumulative_regret(means[arms], 0.6)
+
+
+def test_regret_uses_exact_means_not_payoffs(tmp_path):
+    res = run_experiment(fake_config(), AGENTS, runs=2, seed=0, jobs=1)
+    means = np.array([0.1, 0.5, 0.3, 0.45])
+    for a in AGENTS:
+        for rec, curve in zip(res.records[a], res.regret(a), strict=True):
+            np.testing.assert_allclose(curve, np.cumsum(0.5 - means[rec.arms]), atol=1e-12)
+            assert not np.allclose(curve, np.cumsum(0.5 - rec.payoffs))
+
+
+# ----------------------------------------------------------------------------- statistics
+def test_summarize_matches_scipy_t_interval():
+    from scipy import stats
+
+    x = np.array([3.0, 5.0, 4.0, 10.0])
+    s = summarize(x)
+    lo, hi = stats.t.interval(0.95, df=3, loc=x.mean(), scale=stats.sem(x))
+    assert s["mean"] == pytest.approx(5.5)
+    assert s["std"] == pytest.approx(np.std(x, ddof=1))
+    assert s["ci95"] == pytest.approx([lo, hi], rel=1e-12)
+    assert summarize([2.0])["ci95"] is None
+    m, clo, chi = mean_ci_curve(np.stack([x, x + 1.0]))
+    np.testing.assert_allclose(m, x + 0.5)
+    assert np.all(clo < m) and np.all(chi > m)
+
+
+def test_loglog_slope_recovers_power_laws():
+    t = np.arange(4000, dtype=float)
+    assert loglog_slope(3.0 * np.sqrt(t)) == pytest.approx(0.5, abs=1e-9)
+    assert loglog_slope(0.2 * t) == pytest.approx(1.0, abs=1e-9)
+    assert loglog_slope(np.zeros(100)) is None
+
+
+# ----------------------------------------------------------------------------- backends
+def test_loky_two_workers_equals_serial(tmp_path):
+    serial = run_experiment(fake_config(), AGENTS, runs=3, seed=5, out_dir=tmp_path / "a", jobs=1)
+    loky = run_experiment(
+        fake_config(), AGENTS, runs=3, seed=5, out_dir=tmp_path / "b", jobs=2, backend="loky"
+    )
+    for a in AGENTS:
+        np.testing.assert_array_equal(_numbers(serial)[a], _numbers(loky)[a])
+    ja = json.loads((tmp_path / "a" / "results.json").read_text())
+    jb = json.loads((tmp_path / "b" / "results.json").read_text())
+    assert _strip_times(ja) == _strip_times(jb)
+    assert (tmp_path / "a" / "regret.csv").read_text() == (
+        tmp_path / "b" / "regret.csv"
+    ).read_text()
+
+
+@pytest.mark.parametrize("processes", [False, True])
+def test_dask_local_cluster_equals_serial(tmp_path, processes):
+    distributed = pytest.importorskip("dask.distributed")
+    serial = run_experiment(fake_config(), AGENTS, runs=2, seed=11, jobs=1)
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=processes, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        if processes:  # let the worker processes import this test module by reference
+            client.run(sys.path.insert, 0, str(Path(__file__).parent))
+        dask_res = run_experiment(
+            fake_config(), AGENTS, runs=2, seed=11, backend="dask", scheduler=client
+        )
+    for a in AGENTS:
+        np.testing.assert_array_equal(_numbers(serial)[a], _numbers(dask_res)[a])
+
+
+def test_dask_without_scheduler_is_an_error():
+    with pytest.raises(ValueError, match="scheduler"):
+        run_experiment(fake_config(), AGENTS, runs=1, seed=0, backend="dask")
+
+
+def test_different_seed_changes_results():
+    a = run_experiment(fake_config(), AGENTS, runs=1, seed=0)
+    b = run_experiment(fake_config(), AGENTS, runs=1, seed=1)
+    assert not np.array_equal(_numbers(a)["random"], _numbers(b)["random"])
+
+
+# ----------------------------------------------------------------------------- checkpoints
+def test_checkpoints_written_atomically_and_resume_after_deletion(tmp_path):
+    full = run_experiment(fake_config(), AGENTS, runs=3, seed=2, out_dir=tmp_path / "full")
+    ck = checkpoint_dir(tmp_path / "part")
+    run_experiment(fake_config(), AGENTS, runs=3, seed=2, out_dir=tmp_path / "part")
+    files = sorted(p.name for p in ck.glob("*.npz"))
+    assert files == sorted(f"{a}-{r}.npz" for a in AGENTS for r in range(3))
+    assert not list(ck.glob("*.tmp"))
+    # Simulate an interruption: three runs never finished.
+    for a, r in [("greedy", 1), ("random", 0), ("random", 2)]:
+        checkpoint_path(tmp_path / "part", a, r).unlink()
+    mtimes = {p.name: p.stat().st_mtime_ns for p in ck.glob("*.npz")}
+    resumed = run_experiment(fake_config(), AGENTS, runs=3, seed=2, out_dir=tmp_path / "part")
+    assert resumed.resumed == 3
+    for name, m in mtimes.items():  # finished runs were not repeated
+        assert (ck / name).stat().st_mtime_ns == m
+    for a in AGENTS:
+        np.testing.assert_array_equal(_numbers(full)[a], _numbers(resumed)[a])
+    ja = json.loads((tmp_path / "full" / "results.json").read_text())
+    jb = json.loads((tmp_path / "part" / "results.json").read_text())
+    assert _strip_times(ja) == _strip_times(jb)
+
+
+def test_more_runs_extend_an_existing_directory(tmp_path):
+    run_experiment(fake_config(), AGENTS, runs=2, seed=4, out_dir=tmp_path)
+    ext = run_experiment(fake_config(), AGENTS, runs=3, seed=4, out_dir=tmp_path)
+    ref = run_experiment(fake_config(), AGENTS, runs=3, seed=4)
+    assert ext.resumed == 4
+    for a in AGENTS:
+        np.testing.assert_array_equal(_numbers(ext)[a], _numbers(ref)[a])
+
+
+def test_mismatched_configuration_refuses_to_resume(tmp_path):
+    run_experiment(fake_config(horizon=60), AGENTS, runs=1, seed=0, out_dir=tmp_path)
+    with pytest.raises(CheckpointMismatchError, match="refusing to resume"):
+        run_experiment(fake_config(horizon=61), AGENTS, runs=1, seed=0, out_dir=tmp_path)
+    with pytest.raises(CheckpointMismatchError, match="delete"):
+        run_experiment(fake_config(horizon=60), AGENTS, runs=1, seed=1, out_dir=tmp_path)
+
+
+_CHILD = textwrap.dedent(
+    """
+    import sys
+    sys.path.insert(0, {tests!r})
+    import test_experiments as te
+    te.run_experiment(te.fake_config(sleep=0.3), te.AGENTS, runs=6, seed=9, out_dir={out!r})
+    """
+)
+
+
+def test_killed_experiment_resumes_to_identical_results(tmp_path):
+    """A real interruption: SIGKILL a child process once some checkpoints exist, resume."""
+    out = tmp_path / "killed"
+    code = _CHILD.format(tests=str(Path(__file__).parent), out=str(out))
+    proc = subprocess.Popen([sys.executable, "-c", code], env={**os.environ})
+    ck = checkpoint_dir(out)
+    deadline = time.monotonic() + 30
+    try:
+        while time.monotonic() < deadline and len(list(ck.glob("*.npz"))) < 3:
+            if proc.poll() is not None:
+                break
+            time.sleep(0.05)
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+    n_done = len(list(ck.glob("*.npz")))
+    assert 3 <= n_done < 12, f"child finished {n_done} runs before the kill"
+    resumed = run_experiment(fake_config(sleep=0.3), AGENTS, runs=6, seed=9, out_dir=out)
+    assert resumed.resumed == n_done
+    ref = run_experiment(fake_config(sleep=0.0), AGENTS, runs=6, seed=9)
+    for a in AGENTS:
+        np.testing.assert_array_equal(_numbers(resumed)[a], _numbers(ref)[a])
+
+
+# ----------------------------------------------------------------------------- outputs
+def test_results_json_and_regret_csv_schema(tmp_path):
+    res = run_experiment(fake_config(horizon=50), AGENTS, runs=3, seed=3, out_dir=tmp_path)
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert set(data) >= {"config", "agents", "validation"}
+    assert data["config"]["seed"] == 3 and data["config"]["runs"] == 3
+    assert data["config"]["horizon"] == 50
+    for a in AGENTS:
+        entry = data["agents"][a]
+        fr = entry["final_regret"]
+        assert set(fr) >= {"mean", "std", "ci95"}
+        assert len(entry["runs"]) == 3
+        assert fr["mean"] == pytest.approx(np.mean(entry["runs"]))
+        assert fr["ci95"][0] <= fr["mean"] <= fr["ci95"][1]
+        assert entry["wall_time_s"] >= 0
+        np.testing.assert_allclose(entry["runs"], res.regret(a)[:, -1])
+    with open(tmp_path / "regret.csv", newline="") as fh:
+        rows = list(csv.reader(fh))
+    header = rows[0]
+    assert header[0] == "t"
+    assert header[1:] == [f"{a}_{s}" for a in AGENTS for s in ("mean", "ci_lo", "ci_hi")]
+    assert len(rows) == 1 + 50
+    body = np.array(rows[1:], dtype=float)
+    np.testing.assert_array_equal(body[:, 0], np.arange(50))
+    np.testing.assert_allclose(body[:, 1], res.regret("greedy").mean(axis=0), rtol=1e-15)
+    assert np.all(np.diff(body[:, 1]) >= 0)  # cumulative regret never decreases
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"runs": 0}, "runs"),
+        ({"seed": -1}, "seed"),
+        ({"jobs": 0}, "jobs"),
+        ({"backend": "spark"}, "backend"),
+        ({"agents": []}, "agents"),
+        ({"agents": ["greedy", "greedy"]}, "distinct"),
+    ],
+)
+def test_invalid_arguments_name_the_field(kwargs, match):
+    args = {"agents": AGENTS, "runs": 1, "seed": 0, **kwargs}
+    with pytest.raises(ValueError, match=match):
+        run_experiment(fake_config(), **args)
