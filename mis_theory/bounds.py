@@ -1,0 +1,962 @@
+r"""Concentration bounds, confidence schedules, regret bounds and Lipschitz constants.
+
+Plain functions that broadcast with numpy: scalars or arrays in, the broadcast shape out
+(a Python ``float`` for all-scalar input).  Every formula cites the seed (the OPTIMIST
+thesis); where the seed is wrong the docstring says what the seed prints and names the
+erratum id.  Quantities that overflow in direct form (confidence levels for huge ``t`` and
+``d``) have ``log_*`` twins computed in log space.
+
+Conventions: ``d_renyi`` is always an *exponentiated* Rényi divergence
+:math:`d_{1+\epsilon} = \exp D_{1+\epsilon} \ge 1` (``inf`` allowed, giving ``inf``
+bounds), ``eps`` is the :math:`\epsilon \in (0, 1]` of the order :math:`1+\epsilon`,
+``f_inf`` is :math:`\|f\|_\infty > 0`.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "C_DEV_UPPER",
+    "C_DEV_LOWER",
+    "C_REGRET_SUM",
+    "E_ABS_STD_NORMAL",
+    "E_ABS_CHI2_CENTRED",
+    "c_regret",
+    "is_variance_bound",
+    "bh_variance_bound",
+    "truncated_bh_bias_bound",
+    "truncated_bh_variance_bound",
+    "deviation_upper",
+    "deviation_lower",
+    "beta_t",
+    "exploration_bonus",
+    "delta_discrete",
+    "delta_compact",
+    "delta_discretized",
+    "log_inv_delta_discrete",
+    "log_inv_delta_compact",
+    "log_inv_delta_discretized",
+    "tau_schedule",
+    "regret_bound_discrete",
+    "regret_bound_compact",
+    "regret_bound_discretized",
+    "data_dependent_regret_bound",
+    "lipschitz_gaussian_policy",
+    "lipschitz_gaussian_hyperpolicy",
+    "lipschitz_gaussian_hyperpolicy_bounded",
+    "gaussian_score_abs_mean",
+    "max_std_ratio",
+    "renyi_finite_condition",
+    "hyperpolicy_std_box",
+    "renyi_bound_fixed_std",
+]
+
+#: :math:`\sqrt 2 + 1/3`, the constant of the upper deviation (4.5); the proof of
+#: Thm 4.4.1 calls :math:`\|f\|_\infty(\sqrt2 + 1/3)` :math:`c^-`.
+C_DEV_UPPER: float = math.sqrt(2.0) + 1.0 / 3.0
+#: :math:`\sqrt 2 + 4/3`, the constant of the lower deviation (4.6) and of the exploration
+#: bonus (4.9); the proof of Thm 4.4.1 calls :math:`\|f\|_\infty(\sqrt2 + 4/3)` :math:`c^+`.
+C_DEV_LOWER: float = math.sqrt(2.0) + 4.0 / 3.0
+#: :math:`c^- + c^+` per unit :math:`\|f\|_\infty`: :math:`2\sqrt2 + 5/3`.
+C_REGRET_SUM: float = C_DEV_UPPER + C_DEV_LOWER
+#: :math:`E|Z| = \sqrt{2/\pi}` for :math:`Z \sim N(0, 1)`.
+E_ABS_STD_NORMAL: float = math.sqrt(2.0 / math.pi)
+#: :math:`E|Z^2 - 1| = 4\varphi(1) = 4 e^{-1/2}/\sqrt{2\pi}` for :math:`Z \sim N(0,1)`
+#: (the mean absolute score of a Gaussian's log-standard-deviation).
+E_ABS_CHI2_CENTRED: float = 4.0 * math.exp(-0.5) / math.sqrt(2.0 * math.pi)
+
+_RENYI_TOL = 1e-9
+_LOG_PI2 = 2.0 * math.log(math.pi)
+
+
+# ----------------------------------------------------------------------------------------
+# validation helpers
+# ----------------------------------------------------------------------------------------
+def _arr(x: ArrayLike, name: str) -> NDArray[np.float64]:
+    if isinstance(x, bool | np.bool_):
+        raise TypeError(f"{name} must be a real number or array, got a bool ({x!r})")
+    try:
+        a = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be a real number or array, got {x!r}") from exc
+    if np.isnan(a).any():
+        raise ValueError(f"{name} contains NaN; pass real numbers")
+    return a
+
+
+def _first_bad(a: NDArray[np.float64], bad: NDArray[np.bool_]) -> float:
+    return float(a[bad].flat[0]) if np.ndim(a) else float(a)
+
+
+def _positive(x: ArrayLike, name: str, *, finite: bool = True) -> NDArray[np.float64]:
+    a = _arr(x, name)
+    bad = (a <= 0) | (np.isinf(a) if finite else False)
+    if np.any(bad):
+        raise ValueError(
+            f"{name} must be {'finite and ' if finite else ''}> 0, got {_first_bad(a, bad)}"
+        )
+    return a
+
+
+def _nonneg(x: ArrayLike, name: str) -> NDArray[np.float64]:
+    a = _arr(x, name)
+    bad = (a < 0) | np.isinf(a)
+    if np.any(bad):
+        raise ValueError(f"{name} must be finite and >= 0, got {_first_bad(a, bad)}")
+    return a
+
+
+def _at_least_one(x: ArrayLike, name: str, *, finite: bool = True) -> NDArray[np.float64]:
+    a = _arr(x, name)
+    bad = (a < 1) | (np.isinf(a) if finite else False)
+    if np.any(bad):
+        raise ValueError(
+            f"{name} must be {'finite and ' if finite else ''}>= 1, got {_first_bad(a, bad)}"
+        )
+    return a
+
+
+def _eps(x: ArrayLike) -> NDArray[np.float64]:
+    a = _arr(x, "eps")
+    bad = (a <= 0) | (a > 1)
+    if np.any(bad):
+        raise ValueError(f"eps must lie in (0, 1] (Rényi order 1 + eps), got {_first_bad(a, bad)}")
+    return a
+
+
+def _prob(x: ArrayLike, name: str = "delta") -> NDArray[np.float64]:
+    a = _arr(x, name)
+    bad = (a <= 0) | (a >= 1)
+    if np.any(bad):
+        raise ValueError(f"{name} must lie in (0, 1), got {_first_bad(a, bad)}")
+    return a
+
+
+def _d_renyi(x: ArrayLike, name: str = "d_renyi") -> NDArray[np.float64]:
+    a = _arr(x, name)
+    bad = a < 1.0 - _RENYI_TOL
+    if np.any(bad):
+        raise ValueError(
+            f"{name} must be >= 1 (an exponentiated Rényi divergence d = exp(D)), got "
+            f"{_first_bad(a, bad)}; if you have D in nats, pass exp(D)"
+        )
+    return np.maximum(a, 1.0)
+
+
+def _out(x: Any) -> Any:
+    x = np.asarray(x)
+    return float(x) if x.ndim == 0 and x.dtype.kind == "f" else x[()]
+
+
+def _power_of_ratio(log_num: NDArray, log_den: NDArray, a: NDArray) -> NDArray:
+    """``exp(a * (log_num - log_den))`` with ``inf`` for an infinite numerator, no warnings."""
+    with np.errstate(over="ignore"):
+        return np.exp(a * (log_num - log_den))
+
+
+def c_regret(eps: ArrayLike, f_inf: ArrayLike = 1.0) -> Any:
+    r"""Regret constant :math:`C = (1+\epsilon)(2\sqrt2 + 5/3)\|f\|_\infty`.
+
+    Seed Theorems 4.4.1 and 4.4.2 (``C``) and 4.4.3 (``C_2`` in the statement); it is
+    :math:`(1+\epsilon)(c^- + c^+)`.
+    """
+    return _out((1.0 + _eps(eps)) * C_REGRET_SUM * _positive(f_inf, "f_inf"))
+
+
+# ----------------------------------------------------------------------------------------
+# bias and variance (Lemma 2.5.1, Lemma 4.1.1, eq. 2.43)
+# ----------------------------------------------------------------------------------------
+def is_variance_bound(f_inf: ArrayLike, d2: ArrayLike, n: ArrayLike) -> Any:
+    r"""Variance bound of the importance-sampling estimator (Metelli et al., 2018).
+
+    .. math::
+
+        \mathrm{Var}_{z_i\sim Q}[\hat\mu_{IS}] \le \frac{\|f\|_\infty^2\, d_2(P\|Q)}{N},
+
+    seed eq. (2.43).
+    """
+    f = _positive(f_inf, "f_inf")
+    return _out(f**2 * _d_renyi(d2, "d2") / _at_least_one(n, "n"))
+
+
+def bh_variance_bound(f_inf: ArrayLike, d2: ArrayLike, n: ArrayLike) -> Any:
+    r"""Variance bound of the balance-heuristic estimator (seed Lemma 2.5.1).
+
+    .. math::
+
+        \mathrm{Var}[\hat\mu_{BH}] \le \frac{\|f\|_\infty^2\, d_2(P\|\Phi)}{N},
+        \qquad \Phi = \sum_k \frac{N_k}{N} Q_k,
+
+    seed eq. (2.44); ``d2`` is the divergence from the *mixture* :math:`\Phi`.
+    """
+    return is_variance_bound(f_inf, d2, n)
+
+
+def truncated_bh_bias_bound(
+    f_inf: ArrayLike, M: ArrayLike, d_renyi: ArrayLike, eps: ArrayLike
+) -> Any:
+    r"""Bias bound of the truncated balance heuristic (seed Lemma 4.1.1).
+
+    .. math::
+
+        0 \le \mu - E[\check\mu_{BH}] \le \|f\|_\infty\, M^{-\epsilon}\,
+              d_{1+\epsilon}(P\|\Phi)^{\epsilon},
+
+    seed eq. (4.3) (the lower bound 0 needs :math:`f \ge 0`).
+    """
+    f = _positive(f_inf, "f_inf")
+    m = _positive(M, "M", finite=False)
+    d = _d_renyi(d_renyi)
+    e = _eps(eps)
+    with np.errstate(invalid="ignore"):
+        val = _power_of_ratio(np.log(d), np.log(m), e)
+    # M = inf means no truncation, hence no bias (also when d = inf)
+    return _out(f * np.where(np.isinf(m), 0.0, val))
+
+
+def truncated_bh_variance_bound(
+    f_inf: ArrayLike, M: ArrayLike, d_renyi: ArrayLike, eps: ArrayLike, n: ArrayLike
+) -> Any:
+    r"""Variance bound of the truncated balance heuristic (seed Lemma 4.1.1).
+
+    .. math::
+
+        \mathrm{Var}[\check\mu_{BH}] \le \|f\|_\infty^2\, M^{1-\epsilon}\,
+            \frac{d_{1+\epsilon}(P\|\Phi)^{\epsilon}}{N},
+
+    seed eq. (4.4); at :math:`\epsilon = 1` it is Lemma 2.5.1.
+    """
+    f = _positive(f_inf, "f_inf")
+    m = _positive(M, "M", finite=False)
+    d = _d_renyi(d_renyi)
+    e = _eps(eps)
+    nn = _at_least_one(n, "n")
+    with np.errstate(over="ignore", invalid="ignore"):
+        log_v = (1.0 - e) * np.where(e == 1.0, 0.0, np.log(m)) + e * np.log(d) - np.log(nn)
+        out = f**2 * np.exp(log_v)
+    return _out(out)
+
+
+# ----------------------------------------------------------------------------------------
+# concentration (Theorem 4.1.1) and the index (4.9)
+# ----------------------------------------------------------------------------------------
+def beta_t(d_renyi: ArrayLike, t: ArrayLike, log_inv_delta: ArrayLike, eps: ArrayLike) -> Any:
+    r"""Confidence radius per unit :math:`\|f\|_\infty` (proof of seed Thm 4.4.1).
+
+    .. math::
+
+        \beta_t(x) = \left(\frac{d_{1+\epsilon}(p_x\|\Phi_t)\,\log(1/\delta_t)}{t}
+                     \right)^{\frac{\epsilon}{1+\epsilon}},
+
+    computed in log space (``log_inv_delta`` may be huge).
+
+    Parameters
+    ----------
+    d_renyi : array_like
+        :math:`d_{1+\epsilon}(p_x\|\Phi_t) \ge 1` at the arm ``x`` (``inf`` -> ``inf``).
+    t : array_like
+        Number of samples (``>= 1``).
+    log_inv_delta : array_like
+        :math:`\log(1/\delta_t) > 0`.
+    eps : array_like
+    """
+    d = _d_renyi(d_renyi)
+    tt = _at_least_one(t, "t")
+    li = _positive(log_inv_delta, "log_inv_delta")
+    e = _eps(eps)
+    return _out(_power_of_ratio(np.log(d) + np.log(li), np.log(tt), e / (1.0 + e)))
+
+
+def _deviation(const: float, f_inf, d_renyi, n, delta, eps) -> Any:
+    f = _positive(f_inf, "f_inf")
+    li = -np.log(_prob(delta))
+    return _out(f * const * np.asarray(beta_t(d_renyi, _at_least_one(n, "n"), li, eps)))
+
+
+def deviation_upper(
+    f_inf: ArrayLike, d_renyi: ArrayLike, n: ArrayLike, delta: ArrayLike, eps: ArrayLike
+) -> Any:
+    r"""Upper deviation of the truncated BH with the adaptive threshold (seed Thm 4.1.1).
+
+    With probability at least :math:`1-\delta`,
+    :math:`\check\mu_{BH} \le \mu + \text{deviation\_upper}`, where
+
+    .. math::
+
+        \text{deviation\_upper} = \|f\|_\infty\left(\sqrt2 + \tfrac13\right)
+            \left(\frac{d_{1+\epsilon}(P\|\Phi)\log(1/\delta)}{N}\right)^{\frac{\epsilon}{1+\epsilon}},
+
+    seed eq. (4.5) (Bernstein with the variance bound (4.4) and range :math:`M_N\|f\|_\infty`).
+    """
+    return _deviation(C_DEV_UPPER, f_inf, d_renyi, n, delta, eps)
+
+
+def deviation_lower(
+    f_inf: ArrayLike, d_renyi: ArrayLike, n: ArrayLike, delta: ArrayLike, eps: ArrayLike
+) -> Any:
+    r"""Lower deviation of the truncated BH with the adaptive threshold (seed Thm 4.1.1).
+
+    With probability at least :math:`1-\delta`,
+    :math:`\check\mu_{BH} \ge \mu - \text{deviation\_lower}`, where
+
+    .. math::
+
+        \text{deviation\_lower} = \|f\|_\infty\left(\sqrt2 + \tfrac43\right)
+            \left(\frac{d_{1+\epsilon}(P\|\Phi)\log(1/\delta)}{N}\right)^{\frac{\epsilon}{1+\epsilon}},
+
+    seed eq. (4.6) (the extra 1 is the bias bound (4.3) at :math:`M_N`).  Each of (4.5) and
+    (4.6) holds with probability :math:`1-\delta` separately; both jointly with
+    :math:`1 - 2\delta`.
+    """
+    return _deviation(C_DEV_LOWER, f_inf, d_renyi, n, delta, eps)
+
+
+def exploration_bonus(
+    d_renyi: ArrayLike,
+    t: ArrayLike,
+    log_inv_delta: ArrayLike,
+    eps: ArrayLike,
+    f_inf: ArrayLike = 1.0,
+) -> Any:
+    r"""Exploration bonus of the OPTIMIST index (seed eq. (4.9), corrected).
+
+    .. math::
+
+        B_t(x) - \check\mu_t(x) = \|f\|_\infty\left(\sqrt2 + \tfrac43\right)
+            \left(\frac{d_{1+\epsilon}(p_x\|\Phi_t)\log(1/\delta_t)}{t}\right)^{\frac{\epsilon}{1+\epsilon}}
+        = c^+ \beta_t(x).
+
+    The seed's (4.9) writes :math:`d_{1+\epsilon}(p_{x_t}\|\Phi_t)`; the divergence must be
+    that of the *candidate* arm :math:`x` (erratum ``eq-4.9-bonus-arm``): the proof of
+    Thm 4.4.1, (A.18)-(A.19), maximizes :math:`\check\mu_t(x) + c^+\beta_t(x)` over
+    :math:`x`, and with :math:`x_t` the bonus would be the same for every arm.
+
+    Parameters
+    ----------
+    d_renyi : array_like
+        :math:`d_{1+\epsilon}(p_x\|\Phi_t)` for each candidate arm (vectorized).
+    t : array_like
+        Number of samples collected so far (``t`` at iteration ``t``: ``z_0..z_{t-1}``).
+    log_inv_delta : array_like
+        :math:`\log(1/\delta_t)` (see the ``log_inv_delta_*`` schedules).
+    eps, f_inf : array_like
+    """
+    f = _positive(f_inf, "f_inf")
+    return _out(f * C_DEV_LOWER * np.asarray(beta_t(d_renyi, t, log_inv_delta, eps)))
+
+
+# ----------------------------------------------------------------------------------------
+# confidence schedules
+# ----------------------------------------------------------------------------------------
+def _int_like(x: ArrayLike, name: str) -> NDArray[np.float64]:
+    a = _at_least_one(x, name)
+    if np.any(a != np.floor(a)):
+        raise ValueError(
+            f"{name} must be a positive integer, got {_first_bad(a, a != np.floor(a))}"
+        )
+    return a
+
+
+def log_inv_delta_discrete(t: ArrayLike, K: ArrayLike, delta: ArrayLike) -> Any:
+    r""":math:`\log(1/\delta_t) = 2\log t + \log\frac{\pi^2 K}{3\delta}` (seed Thm 4.4.1)."""
+    tt = _at_least_one(t, "t", finite=True)
+    k = _int_like(K, "K")
+    d = _prob(delta)
+    return _out(2.0 * np.log(tt) + _LOG_PI2 + np.log(k) - math.log(3.0) - np.log(d))
+
+
+def delta_discrete(t: ArrayLike, K: ArrayLike, delta: ArrayLike) -> Any:
+    r"""Confidence schedule of seed Theorem 4.4.1 (discrete arms).
+
+    .. math::
+
+        \delta_t = \frac{3\delta}{t^2\pi^2 K}, \qquad
+        K\sum_{t\ge1}\delta_t = \frac{\delta}{2}.
+    """
+    return _out(np.exp(-np.asarray(log_inv_delta_discrete(t, K, delta))))
+
+
+def log_inv_delta_compact(t: ArrayLike, d: ArrayLike, delta: ArrayLike) -> Any:
+    r""":math:`\log(1/\delta_t) = \log\frac{\pi^2}{6\delta} + 2\log t + \log(1 + d^d t^{2d})`.
+
+    Seed Theorem 4.4.2, computed with ``logaddexp`` (finite for huge ``t`` and ``d``).
+    """
+    tt = _at_least_one(t, "t")
+    dd = _int_like(d, "d")
+    de = _prob(delta)
+    log_grid = dd * np.log(dd) + 2.0 * dd * np.log(tt)
+    return _out(
+        _LOG_PI2 - math.log(6.0) - np.log(de) + 2.0 * np.log(tt) + np.logaddexp(0.0, log_grid)
+    )
+
+
+def delta_compact(t: ArrayLike, d: ArrayLike, delta: ArrayLike) -> Any:
+    r"""Confidence schedule of seed Theorem 4.4.2 (compact arm set, Algorithm 4.1).
+
+    .. math::
+
+        \delta_t = \frac{6\delta}{\pi^2 t^2 (1 + d^d t^{2d})}, \qquad
+        \sum_{t\ge1}\delta_t(1 + \tau_t^d) = \delta \ \text{ with } \tau_t = d t^2.
+    """
+    return _out(np.exp(-np.asarray(log_inv_delta_compact(t, d, delta))))
+
+
+def log_inv_delta_discretized(
+    t: ArrayLike, d: ArrayLike, kappa: int | float | Fraction, delta: ArrayLike
+) -> Any:
+    r""":math:`\log(1/\delta_t) = \log\frac{\pi^2}{6\delta} + 2\log t + \log(1 + \tau_t^d)`.
+
+    Seed Theorem 4.4.3 with :math:`\tau_t = \lceil t^{1/\kappa}\rceil` exact
+    (:func:`tau_schedule`), in log space.
+    """
+    tau = tau_schedule(t, kappa)
+    tt = _int_like(t, "t")
+    dd = _int_like(d, "d")
+    de = _prob(delta)
+    if isinstance(tau, np.ndarray) and tau.dtype == object:
+        log_tau = np.vectorize(lambda v: math.log(v), otypes=[float])(tau)
+    else:
+        log_tau = np.log(np.asarray(tau, dtype=np.float64))
+    return _out(
+        _LOG_PI2 - math.log(6.0) - np.log(de) + 2.0 * np.log(tt) + np.logaddexp(0.0, dd * log_tau)
+    )
+
+
+def delta_discretized(
+    t: ArrayLike, d: ArrayLike, kappa: int | float | Fraction, delta: ArrayLike
+) -> Any:
+    r"""Confidence schedule of seed Theorem 4.4.3 (Algorithm 4.2).
+
+    .. math::
+
+        \delta_t = \frac{6\delta}{\pi^2 t^2 (1 + \lceil t^{1/\kappa}\rceil^d)}, \qquad
+        \sum_{t\ge1}\delta_t(1 + \tau_t^d) = \delta.
+    """
+    return _out(np.exp(-np.asarray(log_inv_delta_discretized(t, d, kappa, delta))))
+
+
+def _iroot_floor(n: int, k: int) -> int:
+    """Largest integer ``r`` with ``r**k <= n`` (Newton's method on integers)."""
+    if n < 2:
+        return n
+    x = 1 << ((n.bit_length() + k - 1) // k)  # an upper bound of the root
+    while True:
+        y = ((k - 1) * x + n // x ** (k - 1)) // k
+        if y >= x:
+            return x
+        x = y
+
+
+def _kappa_fraction(kappa: int | float | Fraction) -> Fraction:
+    if isinstance(kappa, bool) or not isinstance(
+        kappa, int | float | Fraction | np.integer | np.floating
+    ):
+        raise TypeError(f"kappa must be an int, float or fractions.Fraction, got {kappa!r}")
+    if isinstance(kappa, float | np.floating) and not math.isfinite(float(kappa)):
+        raise ValueError(f"kappa must be finite, got {kappa!r}")
+    fr = Fraction(int(kappa)) if isinstance(kappa, int | np.integer) else Fraction(kappa)
+    if fr <= 0:
+        raise ValueError(f"kappa must be > 0, got {kappa!r}")
+    if fr.denominator > 1000 or fr.numerator > 10**6:
+        raise ValueError(
+            f"kappa={kappa!r} is the rational {fr} with a huge numerator/denominator, so "
+            "ceil(t**(1/kappa)) cannot be computed exactly; pass an int or a "
+            "fractions.Fraction with a small denominator (e.g. Fraction(4, 3))"
+        )
+    return fr
+
+
+def _ceil_root(t: int, fr: Fraction) -> int:
+    # ceil(t ** (q/p)) for kappa = p/q: smallest r with r**p >= t**q
+    p, q = fr.numerator, fr.denominator
+    n = t**q
+    r = _iroot_floor(n, p)
+    return r if r**p == n else r + 1
+
+
+def _as_positive_int(v: Any) -> int:
+    if isinstance(v, bool | np.bool_):
+        raise TypeError(f"t must be a positive integer, got {v!r}")
+    if isinstance(v, int | np.integer):
+        iv = int(v)
+    elif isinstance(v, float | np.floating) and math.isfinite(float(v)) and float(v).is_integer():
+        iv = int(v)  # exact for an integral float
+    else:
+        raise ValueError(f"t must be a positive integer, got {v!r}")
+    if iv < 1:
+        raise ValueError(f"t must be a positive integer >= 1, got {v!r}")
+    return iv
+
+
+def tau_schedule(t: Any, kappa: int | float | Fraction) -> Any:
+    r"""Discretization schedule :math:`\tau_t = \lceil t^{1/\kappa}\rceil`, exact.
+
+    Seed Theorem 4.4.3.  Computed with integer arithmetic: for
+    :math:`\kappa = p/q` in lowest terms, :math:`\tau_t` is the least integer :math:`r` with
+    :math:`r^p \ge t^q` (integer Newton root, then one exact check).  Floating point is
+    wrong on perfect powers: ``math.ceil(8 ** (1/3))`` is 3 (``8 ** (1/3)`` is
+    ``2.0000000000000004``), the exact value is 2.
+
+    Parameters
+    ----------
+    t : int or array_like of int
+        Iteration(s) ``>= 1`` (Python ints of any size, integer arrays, or integral floats).
+    kappa : int, float or fractions.Fraction
+        ``> 0``; floats are taken as their exact binary value and must be a simple
+        rational (e.g. ``2.5``).
+
+    Returns
+    -------
+    int or numpy.ndarray
+        Python ``int`` for scalar ``t``; an ``int64`` array (``object`` if a value exceeds
+        int64) of the shape of ``t`` otherwise.
+    """
+    fr = _kappa_fraction(kappa)
+    if np.ndim(t) == 0:
+        return _ceil_root(
+            _as_positive_int(
+                np.asarray(t, dtype=object).item() if isinstance(t, np.ndarray) else t
+            ),
+            fr,
+        )
+    arr = np.asarray(t, dtype=object)
+    out = np.empty(arr.shape, dtype=object)
+    for idx, v in np.ndenumerate(arr):
+        out[idx] = _ceil_root(_as_positive_int(v), fr)
+    if out.size == 0 or max(out.flat) < 2**63:
+        return out.astype(np.int64)
+    return out
+
+
+# ----------------------------------------------------------------------------------------
+# regret bounds (Theorems 4.4.1-4.4.3 and the data-dependent form (A.21))
+# ----------------------------------------------------------------------------------------
+def _regret_core(T, eps, v_eps, f_inf, log_term, delta0) -> NDArray:
+    e = _eps(eps)
+    v = _d_renyi(v_eps, "v_eps")
+    a = e / (1.0 + e)
+    TT = _at_least_one(T, "T")
+    with np.errstate(over="ignore"):
+        inner = np.exp(a * (np.log(v) + np.log(log_term)))
+        return (
+            _nonneg(delta0, "delta0")
+            + (1.0 + e) * C_REGRET_SUM * _positive(f_inf, "f_inf") * TT ** (1.0 / (1.0 + e)) * inner
+        )
+
+
+def regret_bound_discrete(
+    T: ArrayLike,
+    K: ArrayLike,
+    delta: ArrayLike,
+    eps: ArrayLike,
+    v_eps: ArrayLike,
+    f_inf: ArrayLike,
+    delta0: ArrayLike = 0.0,
+) -> Any:
+    r"""High-probability regret bound of OPTIMIST on ``K`` arms (seed Theorem 4.4.1).
+
+    With probability at least :math:`1-\delta`,
+
+    .. math::
+
+        \mathrm{Regret}(T) \le \Delta_0 + C\,T^{\frac{1}{1+\epsilon}}
+            \left[v_\epsilon\left(2\log T + \log\frac{\pi^2 K}{3\delta}\right)
+            \right]^{\frac{\epsilon}{1+\epsilon}},
+        \qquad C = (1+\epsilon)\left(2\sqrt2 + \tfrac53\right)\|f\|_\infty,
+
+    under Assumption 4.4.1 (:math:`d_{1+\epsilon}(p_{x_t}\|\Phi_t) \le v_\epsilon`), with
+    :math:`\delta_t` of :func:`delta_discrete`.  The proof's step (A.25) prints
+    :math:`\sum_{t=1}^T t^{-a} \le \int_1^{T+1} t^{-a}dt`, which is reversed (erratum
+    ``eq-A.25-sum-integral``); the conclusion :math:`\le T^{1-a}/(1-a)` holds via
+    :math:`1 + \int_1^T`.
+
+    Parameters
+    ----------
+    T : array_like
+        Horizon ``>= 1``.
+    K : array_like
+        Number of arms.
+    delta : array_like
+        Overall confidence in ``(0, 1)``.
+    eps : array_like
+        In ``(0, 1]``.
+    v_eps : array_like
+        Uniform bound :math:`v_\epsilon \ge 1` of Assumption 4.4.1.
+    f_inf : array_like
+        :math:`\|f\|_\infty`.
+    delta0 : array_like, default 0
+        Instantaneous regret of the initial arm.
+    """
+    TT = _at_least_one(T, "T")
+    k = _int_like(K, "K")
+    de = _prob(delta)
+    log_term = 2.0 * np.log(TT) + _LOG_PI2 + np.log(k) - math.log(3.0) - np.log(de)
+    return _out(_regret_core(TT, eps, v_eps, f_inf, log_term, delta0))
+
+
+def regret_bound_compact(
+    T: ArrayLike,
+    d: ArrayLike,
+    delta: ArrayLike,
+    eps: ArrayLike,
+    v_eps: ArrayLike,
+    f_inf: ArrayLike,
+    L: ArrayLike,
+    D: ArrayLike,
+    delta0: ArrayLike = 0.0,
+) -> Any:
+    r"""High-probability regret bound of OPTIMIST on a compact arm set (seed Thm 4.4.2).
+
+    With probability at least :math:`1-\delta`,
+
+    .. math::
+
+        \mathrm{Regret}(T) \le \Delta_0 + C\,T^{\frac{1}{1+\epsilon}}
+            \left[v_\epsilon\left(2(d+1)\log T + d\log d + \log\frac{\pi^2}{3\delta}\right)
+            \right]^{\frac{\epsilon}{1+\epsilon}} + \frac{\pi^2 L D}{6},
+
+    for :math:`\mathcal X \subseteq [-D, D]^d`, Lipschitz constant ``L`` under the
+    :math:`\ell_1` norm (Assumption 4.4.2) and :math:`\delta_t` of :func:`delta_compact`.
+    The proof's hypothetical grid :math:`\tau_t = d t^2` must be the *cell-centre* grid
+    (erratum ``thm-4.4.2-grid-spacing``) for :math:`L D d/\tau_t` to hold.
+
+    Parameters
+    ----------
+    T, delta, eps, v_eps, f_inf, delta0 : array_like
+        As in :func:`regret_bound_discrete`.
+    d : array_like
+        Arm-space dimension (positive integer).
+    L : array_like
+        Lipschitz constant ``>= 0``.
+    D : array_like
+        Half-side of the box containing the arm set (``> 0``).
+    """
+    TT = _at_least_one(T, "T")
+    dd = _int_like(d, "d")
+    de = _prob(delta)
+    log_term = (
+        2.0 * (dd + 1.0) * np.log(TT) + dd * np.log(dd) + _LOG_PI2 - math.log(3.0) - np.log(de)
+    )
+    core = _regret_core(TT, eps, v_eps, f_inf, log_term, delta0)
+    return _out(core + math.pi**2 * _nonneg(L, "L") * _positive(D, "D") / 6.0)
+
+
+def regret_bound_discretized(
+    T: ArrayLike,
+    d: ArrayLike,
+    kappa: ArrayLike,
+    delta: ArrayLike,
+    eps: ArrayLike,
+    v_eps: ArrayLike,
+    f_inf: ArrayLike,
+    L: ArrayLike,
+    D: ArrayLike,
+    delta0: ArrayLike = 0.0,
+) -> Any:
+    r"""High-probability regret bound of OPTIMIST2 (seed Theorem 4.4.3).
+
+    With probability at least :math:`1-\delta`,
+
+    .. math::
+
+        \mathrm{Regret}(T) \le \Delta_0 + C_1 d\, T^{1-\frac1\kappa}
+          + C_2 T^{\frac{1}{1+\epsilon}}\left[v_\epsilon\left(\left(2 + \frac d\kappa\right)\log T
+            + d\log 2 + \log\frac{\pi^2}{3\delta}\right)\right]^{\frac{\epsilon}{1+\epsilon}},
+
+    :math:`C_1 = \frac{\kappa}{\kappa-1} L D`,
+    :math:`C_2 = (1+\epsilon)(2\sqrt2 + \frac53)\|f\|_\infty`, with :math:`\delta_t` of
+    :func:`delta_discretized` and :math:`\tau_t = \lceil t^{1/\kappa}\rceil`.  This is the
+    theorem *statement*, which is right; the proof's closing renaming swaps :math:`C_1` and
+    :math:`C_2` and multiplies :math:`\|f\|_\infty` twice (erratum
+    ``thm-4.4.3-proof-renaming``).  The statement asks :math:`\kappa \ge 2`; the proof
+    (via (A.25) with :math:`a = 1/\kappa`) works for every :math:`\kappa > 1`, which is
+    what is accepted here.
+
+    Parameters
+    ----------
+    T, d, delta, eps, v_eps, f_inf, L, D, delta0 : array_like
+        As in :func:`regret_bound_compact`.
+    kappa : array_like
+        Discretization exponent ``> 1``.
+    """
+    TT = _at_least_one(T, "T")
+    dd = _int_like(d, "d")
+    k = _arr(kappa, "kappa")
+    if np.any((k <= 1) | np.isinf(k)):
+        raise ValueError(f"kappa must be finite and > 1 (seed Thm 4.4.3 asks kappa >= 2), got {k}")
+    de = _prob(delta)
+    log_term = (
+        (2.0 + dd / k) * np.log(TT) + dd * math.log(2.0) + _LOG_PI2 - math.log(3.0) - np.log(de)
+    )
+    core = _regret_core(TT, eps, v_eps, f_inf, log_term, delta0)
+    c1 = k / (k - 1.0) * _nonneg(L, "L") * _positive(D, "D")
+    return _out(core + c1 * dd * TT ** (1.0 - 1.0 / k))
+
+
+def data_dependent_regret_bound(
+    delta0: ArrayLike, beta_values: ArrayLike, f_inf: ArrayLike = 1.0, cumulative: bool = False
+) -> Any:
+    r"""Data-dependent regret bound (A.21) of the proof of seed Theorem 4.4.1.
+
+    .. math::
+
+        \mathrm{Regret}(T) \le \Delta_0 + (c^+ + c^-)\sum_{t=1}^T \beta_t(x_t),
+        \qquad c^+ + c^- = \left(2\sqrt2 + \tfrac53\right)\|f\|_\infty,
+
+    with :math:`\beta_t(x_t)` the radii (:func:`beta_t`) of the arms actually played.
+
+    Parameters
+    ----------
+    delta0 : array_like
+        Instantaneous regret of the initial arm.
+    beta_values : array_like, shape (..., T)
+        :math:`\beta_1(x_1), \dots, \beta_T(x_T)` along the last axis.
+    f_inf : array_like
+    cumulative : bool
+        If true, return the bound for every horizon ``1..T`` (shape ``(..., T)``).
+    """
+    b = _arr(beta_values, "beta_values")
+    if b.ndim == 0:
+        b = b[None]
+    if np.any(b < 0):
+        raise ValueError(f"beta_values must be >= 0, got {b[b < 0].flat[0]}")
+    f = _positive(f_inf, "f_inf")
+    d0 = _nonneg(delta0, "delta0")
+    s = np.cumsum(b, axis=-1) if cumulative else np.sum(b, axis=-1)
+    if cumulative:
+        return _out(d0[..., None] + C_REGRET_SUM * f[..., None] * s)
+    return _out(d0 + C_REGRET_SUM * f * s)
+
+
+# ----------------------------------------------------------------------------------------
+# Lipschitz constants (Lemma 4.4.1)
+# ----------------------------------------------------------------------------------------
+def _gamma(g: ArrayLike) -> NDArray[np.float64]:
+    a = _arr(g, "gamma")
+    bad = (a < 0) | (a >= 1)
+    if np.any(bad):
+        raise ValueError(f"gamma must lie in [0, 1) (discount factor), got {_first_bad(a, bad)}")
+    return a
+
+
+def lipschitz_gaussian_policy(
+    phi_max: ArrayLike, sigma: ArrayLike, r_max: ArrayLike, gamma: ArrayLike
+) -> Any:
+    r"""Lipschitz constant of :math:`J(\theta)` for a Gaussian policy (seed Lemma 4.4.1).
+
+    For :math:`\pi_\theta(a|s) = N(\theta^T\phi(s), \sigma^2)` with
+    :math:`|\phi(s)| \le \phi_{\max}` component-wise,
+
+    .. math::
+
+        u_1 = \frac{2\phi_{\max}}{\sqrt{2\pi}\,\sigma}
+              = \phi_{\max}\frac{E|Z|}{\sigma}, \qquad
+        L = \frac{u_1 R_{\max}}{(1-\gamma)^2},
+
+    seed eqs. (A.26)-(A.31) (infinite horizon, :math:`|r| \le R_{\max}`).  The seed's
+    (A.30) writes the integrand :math:`e^{-x^2}|x|`; it is :math:`e^{-x^2/2}|x|`
+    (erratum ``eq-A.30-integrand``); the final :math:`u_1` is right.  Element-wise: for a
+    vector of features the :math:`\ell_1`-Lipschitz constant is the maximum entry.
+    """
+    u1 = (
+        2.0 * _positive(phi_max, "phi_max") / (math.sqrt(2.0 * math.pi) * _positive(sigma, "sigma"))
+    )
+    return _out(u1 * _positive(r_max, "r_max") / (1.0 - _gamma(gamma)) ** 2)
+
+
+def lipschitz_gaussian_hyperpolicy(
+    sigma: ArrayLike, r_max: ArrayLike, gamma: ArrayLike, horizon: ArrayLike | None = None
+) -> Any:
+    r"""Lipschitz constant of :math:`E_{\theta\sim\nu_\xi}J(\theta)` in the mean
+    (seed Lemma 4.4.1, parameter-based).
+
+    For :math:`\nu_\xi = N(\xi, \mathrm{diag}(\sigma^2))`,
+
+    .. math::
+
+        u_2 = \frac{2}{\sqrt{2\pi}\,\sigma}, \qquad
+        L = u_2 \sup_\theta|J(\theta)| = \frac{u_2 R_{\max}}{1-\gamma},
+
+    seed eqs. (A.32)-(A.33).  With ``horizon`` ``H`` the return bound is the finite sum
+    :math:`R_{\max}(1-\gamma^H)/(1-\gamma)` (``gamma = 0`` is then allowed as
+    :math:`R_{\max}`).  See :func:`lipschitz_gaussian_hyperpolicy_bounded` for the bound
+    that is twice tighter when the payoff lies in :math:`[0, \|f\|_\infty]`.
+    Element-wise; the :math:`\ell_1`-Lipschitz constant of a diagonal Gaussian is the
+    maximum over coordinates (the smallest :math:`\sigma_i`).
+    """
+    s = _positive(sigma, "sigma")
+    g = _gamma(gamma)
+    r = _positive(r_max, "r_max")
+    if horizon is None:
+        ret = r / (1.0 - g)
+    else:
+        h = _int_like(horizon, "horizon")
+        ret = r * (1.0 - g**h) / (1.0 - g)
+    return _out(2.0 / (math.sqrt(2.0 * math.pi) * s) * ret)
+
+
+def gaussian_score_abs_mean(sigma: ArrayLike, coordinate: str = "mean") -> Any:
+    r"""Mean absolute score :math:`E_{\theta\sim N(\mu,\sigma^2)}|\partial\log\nu/\partial\xi|`.
+
+    - ``"mean"`` (:math:`\xi = \mu`): :math:`E|Z|/\sigma = \sqrt{2/\pi}/\sigma`,
+    - ``"std"`` (:math:`\xi = \sigma`): :math:`E|Z^2 - 1|/\sigma = 4\varphi(1)/\sigma`,
+    - ``"log_std"`` (:math:`\xi = \log\sigma`): :math:`E|Z^2-1| = 4\varphi(1)
+      = 4e^{-1/2}/\sqrt{2\pi} \approx 0.9679` (independent of :math:`\sigma`),
+
+    with :math:`Z \sim N(0, 1)`, :math:`\varphi` the standard normal density.  The last
+    one is the :math:`u_2` of Lemma 4.4.1's remark "proper parametrization
+    :math:`\sigma \propto \exp\{\xi\}`", which the seed does not compute.
+    Derivation: :math:`E(Z^2-1) = 0` so :math:`E|Z^2-1| = 2E[(1-Z^2)1\{|Z|<1\}]` and
+    :math:`\int_{-1}^1 (1-z^2)\varphi(z)dz = 2\varphi(1)`.
+    """
+    s = _positive(sigma, "sigma")
+    if coordinate == "mean":
+        return _out(E_ABS_STD_NORMAL / s)
+    if coordinate == "std":
+        return _out(E_ABS_CHI2_CENTRED / s)
+    if coordinate == "log_std":
+        return _out(np.full_like(s, E_ABS_CHI2_CENTRED))
+    raise ValueError(f"coordinate must be 'mean', 'std' or 'log_std', got {coordinate!r}")
+
+
+def lipschitz_gaussian_hyperpolicy_bounded(
+    sigma: ArrayLike, f_inf: ArrayLike, coordinate: str = "mean"
+) -> Any:
+    r"""Tight Lipschitz constant of :math:`\mu(\xi) = E_{\nu_\xi}f` for :math:`0 \le f \le \|f\|_\infty`.
+
+    Because :math:`E_\nu[\nabla\log\nu] = 0`, one may centre the payoff:
+    :math:`\partial_\xi\mu = E[\partial_\xi\log\nu\,(f - \|f\|_\infty/2)]`, and
+    :math:`|f - \|f\|_\infty/2| \le \|f\|_\infty/2`, hence
+
+    .. math::
+
+        |\partial_\xi\mu(\xi)| \le \frac{\|f\|_\infty}{2}\,E|\partial_\xi\log\nu_\xi|,
+
+    half the seed's (A.32)-(A.33) bound :math:`\|f\|_\infty E|\partial\log\nu|`.  The
+    constant is attained by :math:`f = \|f\|_\infty 1\{\partial_\xi\log\nu > 0\}`, so it
+    cannot be improved for the class of payoffs in :math:`[0, \|f\|_\infty]`.  For the
+    mean coordinate it is :math:`\|f\|_\infty/(\sqrt{2\pi}\sigma)`; for the log-std one
+    :math:`2\varphi(1)\|f\|_\infty`.  See :func:`gaussian_score_abs_mean`.
+    """
+    return _out(
+        0.5 * _positive(f_inf, "f_inf") * np.asarray(gaussian_score_abs_mean(sigma, coordinate))
+    )
+
+
+# ----------------------------------------------------------------------------------------
+# Section 5.1.2: keeping Assumption 4.4.1
+# ----------------------------------------------------------------------------------------
+def _alpha(a: ArrayLike) -> NDArray[np.float64]:
+    x = _arr(a, "alpha")
+    bad = (x <= 0) | np.isinf(x)
+    if np.any(bad):
+        raise ValueError(f"alpha must be finite and > 0 (Rényi order), got {_first_bad(x, bad)}")
+    return x
+
+
+def max_std_ratio(alpha: ArrayLike) -> Any:
+    r"""Largest :math:`\sigma_P/\sigma_Q` with finite :math:`D_\alpha(P\|Q)` (Gaussians), exclusive.
+
+    .. math::
+
+        D_\alpha(N(\mu_P,\sigma_P^2)\|N(\mu_Q,\sigma_Q^2)) < \infty
+        \iff \alpha\sigma_Q^2 + (1-\alpha)\sigma_P^2 > 0
+        \iff \frac{\sigma_P}{\sigma_Q} < \sqrt{\frac{\alpha}{\alpha-1}} \quad (\alpha > 1),
+
+    ``inf`` for :math:`\alpha \le 1` (always finite).  Seed Section 5.1.2 says
+    :math:`\sigma_P` "must not be larger than twice" :math:`\sigma_Q` at :math:`\epsilon=1`;
+    the correct ratio at :math:`\alpha = 2` is :math:`\sqrt2` (at ratio 2,
+    :math:`d_2 = \infty`): erratum ``sec-5.1.2-std-ratio``.
+    """
+    a = _alpha(alpha)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.where(a > 1, np.sqrt(a / np.where(a > 1, a - 1.0, 1.0)), np.inf)
+    return _out(r)
+
+
+def renyi_finite_condition(sigma_p: ArrayLike, sigma_q: ArrayLike, alpha: ArrayLike) -> Any:
+    r"""Whether :math:`D_\alpha(N(\cdot,\sigma_P^2)\|N(\cdot,\sigma_Q^2))` is finite.
+
+    .. math::  \alpha\sigma_Q^2 + (1-\alpha)\sigma_P^2 > 0
+
+    (the variance :math:`\Sigma_\alpha` of seed eq. (5.4) positive).  Element-wise; for
+    diagonal multivariate Gaussians the divergence is finite iff every coordinate is.
+    """
+    sp = _positive(sigma_p, "sigma_p")
+    sq = _positive(sigma_q, "sigma_q")
+    a = _alpha(alpha)
+    return _out(a * sq**2 + (1.0 - a) * sp**2 > 0)
+
+
+def hyperpolicy_std_box(sigma0: float, alpha: float, margin: float = 0.05) -> tuple[float, float]:
+    r"""A standard-deviation box :math:`[\sigma_0, c\,\sigma_0]` that keeps every pairwise
+    :math:`d_\alpha` finite (seed Section 5.1.2, corrected).
+
+    .. math::
+
+        c = (1 - \text{margin})\sqrt{\frac{\alpha}{\alpha-1}},
+
+    so that for :math:`\sigma_P, \sigma_Q` in the box :math:`\sigma_P/\sigma_Q \le c <`
+    :func:`max_std_ratio`, :math:`\Sigma_\alpha \ge \sigma_Q^2(\alpha - (\alpha-1)c^2) > 0`
+    and, with means in a compact set, :math:`d_\alpha` is uniformly bounded
+    (Assumption 4.4.1).  The seed's box :math:`[\sigma_0, 2\sigma_0]` violates it at
+    :math:`\alpha = 2` (erratum ``sec-5.1.2-std-ratio``).
+
+    Parameters
+    ----------
+    sigma0 : float
+        Smallest standard deviation ``> 0``.
+    alpha : float
+        Rényi order ``> 1`` (``1 + eps``).
+    margin : float
+        In ``(0, 1 - 1/max_std_ratio(alpha))`` so that ``c > 1``.
+
+    Returns
+    -------
+    (float, float)
+        ``(sigma0, c * sigma0)``.
+    """
+    s0 = float(_positive(sigma0, "sigma0"))
+    a = float(_alpha(alpha))
+    if a <= 1:
+        raise ValueError(
+            f"alpha={a} <= 1: every Gaussian pair has a finite D_alpha, no box is needed"
+        )
+    r = math.sqrt(a / (a - 1.0))
+    m = float(_arr(margin, "margin"))
+    if not (0.0 < m < 1.0 - 1.0 / r):
+        raise ValueError(
+            f"margin must lie in (0, {1.0 - 1.0 / r:.6g}) so that 1 < c < sqrt(alpha/(alpha-1)) "
+            f"= {r:.6g}, got {m}"
+        )
+    return s0, (1.0 - m) * r * s0
+
+
+def renyi_bound_fixed_std(
+    D: ArrayLike, sigma: ArrayLike, eps: ArrayLike, dim: ArrayLike = 1
+) -> Any:
+    r"""A valid :math:`v_\epsilon` for fixed-std diagonal Gaussian arms with means in
+    :math:`[-D, D]^d` (Assumption 4.4.1, seed Section 5.1.2).
+
+    With common variance :math:`\sigma^2` the exact divergence is
+    :math:`D_\alpha(P\|Q) = \alpha\|\mu_P-\mu_Q\|^2/(2\sigma^2) \le 2\alpha d D^2/\sigma^2`,
+    and :math:`d_\alpha(p_x\|\Phi_t) \le` (harmonic mean, Thm 5.1.1) :math:`\le \max_k
+    d_\alpha(p_x\|p_{x_k})`, so
+
+    .. math::  v_\epsilon = \exp\left(\frac{2(1+\epsilon)\, d\, D^2}{\sigma^2}\right).
+
+    Note the correct quadratic coefficient :math:`\alpha/2` (the seed's (5.4) prints
+    :math:`1/\alpha`: erratum ``eq-5.4-gaussian-renyi``).
+    """
+    DD = _positive(D, "D")
+    s = _positive(sigma, "sigma")
+    e = _eps(eps)
+    dd = _int_like(dim, "dim")
+    with np.errstate(over="ignore"):
+        return _out(np.exp(2.0 * (1.0 + e) * dd * DD**2 / s**2))

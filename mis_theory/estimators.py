@@ -1,0 +1,626 @@
+"""Importance-sampling estimators computed from log-densities.
+
+Every estimator in this module takes *log*-densities evaluated at the samples and is
+vectorized over many target distributions at once: the leading axes of ``log_p`` index
+targets, the last axis indexes the ``N`` samples.  Sums of importance weights are
+computed by shifting by the largest log-weight (the log-sum-exp trick), so that weights
+of order ``exp(700)`` or ``exp(-700)`` do not overflow or underflow to NaN.
+
+Sample layout for multiple importance sampling
+----------------------------------------------
+``N`` samples ``z_1, ..., z_N`` were drawn from ``J`` behavioural distributions
+``Q_1, ..., Q_J``; ``component[i]`` says which one generated ``z_i`` (so
+``N_j = #{i : component[i] == j}``), and ``log_q[j, i] = log q_j(z_i)`` holds *every*
+component's log-density at *every* sample (shape ``(J, N)``).  The balance heuristic only
+needs the counts ``N_j`` (``component_counts(component, J)``), because it does not care
+which component produced which sample.
+
+References: seed eqs. (2.37)-(2.40), (4.1), (4.2), Theorem 4.1.1, (5.13)-(5.14);
+Veach and Guibas (1995); Owen (2013), ch. 9.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.special import logsumexp
+
+__all__ = [
+    "importance_sampling",
+    "truncated_importance_sampling",
+    "multiple_importance_sampling",
+    "balance_heuristic",
+    "truncated_balance_heuristic",
+    "balance_heuristic_weights",
+    "power_heuristic_weights",
+    "component_counts",
+    "log_mixture_density",
+    "adaptive_threshold",
+    "log_adaptive_threshold",
+    "effective_sample_size",
+    "renyi_from_ess",
+]
+
+_WEIGHT_SUM_TOL = 1e-9
+_RENYI_TOL = 1e-9
+
+
+# ----------------------------------------------------------------------------------------
+# private validation helpers (kept local so that this module depends on numpy/scipy only)
+# ----------------------------------------------------------------------------------------
+def _as_float_array(x: ArrayLike, name: str) -> NDArray[np.float64]:
+    try:
+        arr = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(
+            f"{name} must be a real array-like of numbers, got {type(x).__name__}"
+        ) from exc
+    if np.isnan(arr).any():
+        raise ValueError(f"{name} contains NaN; pass finite numbers (log-densities may be -inf)")
+    return arr
+
+
+def _check_log_density(x: ArrayLike, name: str, *, allow_neg_inf: bool) -> NDArray[np.float64]:
+    arr = _as_float_array(x, name)
+    if np.isposinf(arr).any():
+        raise ValueError(f"{name} contains +inf: a log-density must be finite; check the density")
+    if not allow_neg_inf and np.isneginf(arr).any():
+        raise ValueError(
+            f"{name} contains -inf: a sample drawn from Q has positive Q-density with "
+            "probability one; evaluate log_q at the samples that Q generated"
+        )
+    if arr.ndim == 0:
+        raise ValueError(f"{name} must have a last axis indexing the samples, got a scalar")
+    if arr.shape[-1] == 0:
+        raise ValueError(f"{name} has no samples (last axis of length 0); pass at least one sample")
+    return arr
+
+
+def _check_f(f: ArrayLike) -> NDArray[np.float64]:
+    arr = _as_float_array(f, "f")
+    if not np.isfinite(arr).all():
+        raise ValueError("f contains inf: the estimated function must be bounded (seed Sec. 2.5)")
+    return arr
+
+
+def _check_threshold(M: ArrayLike) -> NDArray[np.float64]:
+    arr = _as_float_array(M, "M")
+    if (arr <= 0).any():
+        bad = arr[arr <= 0].flat[0]
+        raise ValueError(f"M must be > 0 (the truncation threshold of seed eq. (4.1)), got {bad}")
+    return arr
+
+
+def _broadcast(arrays: dict[str, NDArray[np.float64]]) -> tuple[NDArray[np.float64], ...]:
+    try:
+        return tuple(np.broadcast_arrays(*arrays.values()))
+    except ValueError as exc:
+        shapes = ", ".join(f"{k}{v.shape}" for k, v in arrays.items())
+        raise ValueError(
+            f"shapes do not broadcast: {shapes}; the last axis must index the same N samples"
+        ) from exc
+
+
+def _weighted_mean(log_w: NDArray[np.float64], f: NDArray[np.float64], scale: float) -> Any:
+    """Return ``scale * sum_i exp(log_w[..., i]) * f[..., i]`` stably (log-sum-exp shift)."""
+    m = np.max(log_w, axis=-1, keepdims=True)
+    m = np.where(np.isfinite(m), m, 0.0)
+    s = np.sum(np.exp(log_w - m) * f, axis=-1) * scale
+    with np.errstate(over="ignore"):
+        big = np.exp(m[..., 0])
+        out = np.where(s == 0.0, 0.0, s * big)
+    return out[()]
+
+
+def _check_counts(counts: ArrayLike, n_components: int, n_samples: int) -> NDArray[np.int64]:
+    arr = np.asarray(counts)
+    if arr.ndim != 1 or arr.shape[0] != n_components:
+        raise ValueError(
+            f"counts must have shape ({n_components},) (one count per row of log_q), "
+            f"got shape {arr.shape}"
+        )
+    if not np.issubdtype(arr.dtype, np.number) or np.isnan(arr.astype(float)).any():
+        raise TypeError(f"counts must be non-negative integers, got {arr!r}")
+    if (arr < 0).any() or (arr != np.round(arr)).any():
+        raise ValueError(f"counts must be non-negative integers, got {arr.tolist()}")
+    arr = arr.astype(np.int64)
+    if int(arr.sum()) != n_samples:
+        raise ValueError(
+            f"counts sum to {int(arr.sum())} but there are N={n_samples} samples "
+            "(last axis of log_q); counts[j] is the number of samples drawn from Q_j"
+        )
+    return arr
+
+
+def _check_component(component: ArrayLike, n_components: int, n_samples: int) -> NDArray[np.int64]:
+    arr = np.asarray(component)
+    if arr.ndim != 1 or arr.shape[0] != n_samples:
+        raise ValueError(
+            f"component must have shape ({n_samples},) (which Q_j drew each sample), got {arr.shape}"
+        )
+    if not np.issubdtype(arr.dtype, np.integer):
+        raise TypeError(f"component must be an integer array, got dtype {arr.dtype}")
+    if arr.size and (arr.min() < 0 or arr.max() >= n_components):
+        raise ValueError(
+            f"component values must lie in [0, {n_components - 1}] (rows of log_q), "
+            f"got range [{arr.min()}, {arr.max()}]"
+        )
+    return arr.astype(np.int64)
+
+
+def _check_log_q_matrix(log_q: ArrayLike) -> NDArray[np.float64]:
+    arr = _check_log_density(log_q, "log_q", allow_neg_inf=True)
+    if arr.ndim != 2:
+        raise ValueError(
+            f"log_q must have shape (J, N): log q_j(z_i) of every component j at every sample i, "
+            f"got shape {arr.shape}"
+        )
+    return arr
+
+
+# ----------------------------------------------------------------------------------------
+# single importance sampling
+# ----------------------------------------------------------------------------------------
+def importance_sampling(log_p: ArrayLike, log_q: ArrayLike, f: ArrayLike) -> Any:
+    r"""Importance-sampling estimate of :math:`\mu = E_P[f]` from samples of :math:`Q`.
+
+    .. math::
+
+        \hat\mu_{IS} = \frac{1}{N}\sum_{i=1}^N \frac{p(z_i)}{q(z_i)} f(z_i),
+        \qquad z_i \overset{iid}{\sim} Q,
+
+    seed eq. (2.37).  Unbiased when :math:`P \ll Q`.
+
+    Parameters
+    ----------
+    log_p : array_like, shape (..., N)
+        Target log-density at the samples; leading axes index targets.  ``-inf`` allowed.
+    log_q : array_like, shape (N,) or broadcastable to ``log_p``
+        Behavioural log-density at the samples (finite).
+    f : array_like, shape (N,) or broadcastable
+        Function values at the samples (finite).
+
+    Returns
+    -------
+    numpy.ndarray or float
+        Estimates, shape ``(...)``.
+    """
+    lp = _check_log_density(log_p, "log_p", allow_neg_inf=True)
+    lq = _check_log_density(log_q, "log_q", allow_neg_inf=False)
+    fv = _check_f(f)
+    lp, lq, fv = _broadcast({"log_p": lp, "log_q": lq, "f": fv})
+    return _weighted_mean(lp - lq, fv, 1.0 / lp.shape[-1])
+
+
+def truncated_importance_sampling(
+    log_p: ArrayLike, log_q: ArrayLike, f: ArrayLike, M: ArrayLike
+) -> Any:
+    r"""Truncated importance-sampling estimate (Ionides, 2008).
+
+    .. math::
+
+        \check\mu_{IS} = \frac{1}{N}\sum_{i=1}^N \min\{M, p(z_i)/q(z_i)\} f(z_i),
+
+    seed eq. (4.1).  Biased (downwards when :math:`f \ge 0`) but with bounded weights.
+
+    Parameters
+    ----------
+    log_p, log_q, f : array_like
+        As in :func:`importance_sampling`.
+    M : array_like
+        Threshold(s) ``> 0`` (``inf`` means no truncation); scalar or broadcastable to the
+        output shape ``(...)`` (one threshold per target).
+
+    Returns
+    -------
+    numpy.ndarray or float
+        Estimates, shape ``(...)``.
+    """
+    lp = _check_log_density(log_p, "log_p", allow_neg_inf=True)
+    lq = _check_log_density(log_q, "log_q", allow_neg_inf=False)
+    fv = _check_f(f)
+    log_m = np.log(_check_threshold(M))
+    lp, lq, fv = _broadcast({"log_p": lp, "log_q": lq, "f": fv})
+    log_w = lp - lq
+    try:
+        log_m = np.broadcast_to(log_m[..., None], log_w.shape[:-1] + (1,))
+    except ValueError as exc:
+        raise ValueError(
+            f"M of shape {np.shape(M)} does not broadcast to the output shape {log_w.shape[:-1]}"
+        ) from exc
+    return _weighted_mean(np.minimum(log_w, log_m), fv, 1.0 / log_w.shape[-1])
+
+
+# ----------------------------------------------------------------------------------------
+# multiple importance sampling
+# ----------------------------------------------------------------------------------------
+def component_counts(component: ArrayLike, n_components: int) -> NDArray[np.int64]:
+    """Number of samples drawn from each component: ``N_j = #{i : component[i] == j}``.
+
+    Parameters
+    ----------
+    component : array_like of int, shape (N,)
+        Index of the behavioural distribution that generated each sample.
+    n_components : int
+        Number ``J`` of behavioural distributions.
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (J,)
+    """
+    if isinstance(n_components, bool) or not isinstance(n_components, int | np.integer):
+        raise TypeError(f"n_components must be an int, got {n_components!r}")
+    if n_components < 1:
+        raise ValueError(f"n_components must be >= 1, got {n_components}")
+    comp = np.asarray(component)
+    comp = _check_component(comp, int(n_components), comp.shape[0] if comp.ndim == 1 else -1)
+    return np.bincount(comp, minlength=int(n_components)).astype(np.int64)
+
+
+def log_mixture_density(log_q: ArrayLike, counts: ArrayLike) -> NDArray[np.float64]:
+    r"""Log-density of the balance-heuristic mixture at every sample.
+
+    .. math::
+
+        \log \Phi(z_i) = \log \sum_{j=1}^J \frac{N_j}{N} q_j(z_i),
+
+    the mixture :math:`\Phi` of seed Lemma 2.5.1 / eq. (4.2).
+
+    Parameters
+    ----------
+    log_q : array_like, shape (J, N)
+        ``log q_j(z_i)``.
+    counts : array_like of int, shape (J,)
+        ``N_j``; must sum to ``N``.  Zero counts are allowed (the component is ignored).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+    """
+    lq = _check_log_q_matrix(log_q)
+    n_comp, n = lq.shape
+    cnt = _check_counts(counts, n_comp, n)
+    keep = cnt > 0
+    log_frac = np.log(cnt[keep] / n)
+    log_phi = logsumexp(lq[keep] + log_frac[:, None], axis=0)
+    if not np.isfinite(log_phi).all():
+        i = int(np.flatnonzero(~np.isfinite(log_phi))[0])
+        raise ValueError(
+            f"the mixture density is zero at sample {i}: every component with N_j > 0 has "
+            "log q_j = -inf there, so that sample cannot have been drawn from them"
+        )
+    return log_phi
+
+
+def balance_heuristic_weights(log_q: ArrayLike, counts: ArrayLike) -> NDArray[np.float64]:
+    r"""Balance-heuristic mixture weights :math:`\beta_j(z_i)`, shape (J, N).
+
+    .. math::
+
+        \beta_j(z) = \frac{N_j q_j(z)}{\sum_{l=1}^J N_l q_l(z)},
+
+    seed eq. (2.39).  Plugged into :func:`multiple_importance_sampling` they give the
+    balance heuristic estimator (2.40).
+    """
+    lq = _check_log_q_matrix(log_q)
+    cnt = _check_counts(counts, lq.shape[0], lq.shape[1])
+    return _normalised_weights(lq, cnt, 1.0)
+
+
+def power_heuristic_weights(
+    log_q: ArrayLike, counts: ArrayLike, power: float = 2.0
+) -> NDArray[np.float64]:
+    r"""Power-heuristic mixture weights (Veach and Guibas, 1995), shape (J, N).
+
+    .. math::
+
+        \beta_j(z) = \frac{(N_j q_j(z))^{r}}{\sum_{l=1}^J (N_l q_l(z))^{r}}, \qquad r > 0.
+
+    Valid mixture weights for (2.38); ``power=1`` is the balance heuristic (2.39).
+    """
+    if not (isinstance(power, int | float) and math.isfinite(power) and power > 0):
+        raise ValueError(f"power must be a finite number > 0, got {power!r}")
+    lq = _check_log_q_matrix(log_q)
+    cnt = _check_counts(counts, lq.shape[0], lq.shape[1])
+    return _normalised_weights(lq, cnt, float(power))
+
+
+def _normalised_weights(lq: NDArray[np.float64], cnt: NDArray[np.int64], r: float) -> NDArray:
+    with np.errstate(divide="ignore"):
+        log_nq = r * (np.log(cnt.astype(np.float64))[:, None] + lq)
+    log_norm = logsumexp(log_nq, axis=0)
+    if not np.isfinite(log_norm).all():
+        raise ValueError("every component with N_j > 0 has zero density at some sample")
+    return np.exp(log_nq - log_norm)
+
+
+def multiple_importance_sampling(
+    log_p: ArrayLike,
+    log_q: ArrayLike,
+    f: ArrayLike,
+    beta: ArrayLike,
+    component: ArrayLike,
+) -> Any:
+    r"""Multiple-importance-sampling estimate with arbitrary mixture weights.
+
+    .. math::
+
+        \hat\mu_{MIS} = \sum_{k=1}^J \frac{1}{N_k}\sum_{i: k(i) = k}
+            \beta_k(z_i)\,\frac{p(z_i)}{q_k(z_i)}\, f(z_i),
+
+    seed eq. (2.38), where :math:`k(i)` = ``component[i]`` is the distribution that drew
+    :math:`z_i`.  Unbiased whenever :math:`\beta_k \ge 0` and
+    :math:`\sum_{k: N_k > 0} \beta_k(z) = 1`.
+
+    Parameters
+    ----------
+    log_p : array_like, shape (..., N)
+        Target log-density at the samples; leading axes index targets.
+    log_q : array_like, shape (J, N)
+        Every component's log-density at every sample (only the generating component's
+        entry ``log_q[component[i], i]`` enters the estimator; it must be finite).
+    f : array_like, shape (N,) or broadcastable to ``log_p``
+    beta : array_like, shape (J, N) or (..., J, N)
+        Mixture weights :math:`\beta_j(z_i)`: non-negative, summing to one over ``j``
+        (tolerance 1e-9) and zero on components that drew no sample.
+    component : array_like of int, shape (N,)
+
+    Returns
+    -------
+    numpy.ndarray or float
+        Estimates, shape ``(...)``.
+    """
+    lp = _check_log_density(log_p, "log_p", allow_neg_inf=True)
+    lq = _check_log_q_matrix(log_q)
+    n_comp, n = lq.shape
+    comp = _check_component(component, n_comp, n)
+    counts = np.bincount(comp, minlength=n_comp)
+    fv = _check_f(f)
+    b = _as_float_array(beta, "beta")
+    if b.ndim < 2 or b.shape[-2:] != (n_comp, n):
+        raise ValueError(f"beta must have shape (..., {n_comp}, {n}) like log_q, got {b.shape}")
+    if (b < 0).any() or not np.isfinite(b).all():
+        raise ValueError("beta must be finite and non-negative (mixture weights, seed eq. (2.38))")
+    dev = np.abs(b.sum(axis=-2) - 1.0)
+    if (dev > _WEIGHT_SUM_TOL).any():
+        raise ValueError(
+            f"beta must sum to 1 over components at every sample; max deviation {dev.max():.3g}"
+        )
+    empty = counts == 0
+    if empty.any() and (b[..., empty, :] > 0).any():
+        j = int(np.flatnonzero(empty)[0])
+        raise ValueError(
+            f"beta puts positive weight on component {j}, which drew no sample; that biases "
+            "the estimator: set its weights to 0 and renormalise over the sampled components"
+        )
+    idx = np.arange(n)
+    log_q_gen = lq[comp, idx]
+    if not np.isfinite(log_q_gen).all():
+        i = int(np.flatnonzero(~np.isfinite(log_q_gen))[0])
+        raise ValueError(
+            f"log_q[component[{i}], {i}] = -inf: the component that drew sample {i} must have "
+            "positive density there"
+        )
+    b_gen = b[..., comp, idx]
+    with np.errstate(divide="ignore"):
+        log_b = np.log(b_gen)
+    log_scale = log_b - np.log(counts[comp].astype(np.float64)) - log_q_gen
+    lp, log_scale, fv = _broadcast({"log_p": lp, "beta": log_scale, "f": fv})
+    return _weighted_mean(lp + log_scale, fv, 1.0)
+
+
+def balance_heuristic(log_p: ArrayLike, log_q: ArrayLike, counts: ArrayLike, f: ArrayLike) -> Any:
+    r"""Balance-heuristic multiple-importance-sampling estimate.
+
+    .. math::
+
+        \hat\mu_{BH} = \sum_{k=1}^J\sum_{i=1}^{N_k}
+            \frac{p(z_{ik})}{\sum_{j=1}^J N_j q_j(z_{ik})} f(z_{ik})
+        = \frac{1}{N}\sum_{i=1}^N \frac{p(z_i)}{\Phi(z_i)} f(z_i),
+        \qquad \Phi = \sum_j \frac{N_j}{N} q_j,
+
+    seed eq. (2.40).  Unbiased.
+
+    Parameters
+    ----------
+    log_p : array_like, shape (..., N)
+    log_q : array_like, shape (J, N)
+        ``log q_j(z_i)`` for every component and sample.
+    counts : array_like of int, shape (J,)
+        ``N_j`` (see :func:`component_counts`).
+    f : array_like, shape (N,) or broadcastable
+
+    Returns
+    -------
+    numpy.ndarray or float
+        Estimates, shape ``(...)``.
+    """
+    log_phi = log_mixture_density(log_q, counts)
+    return importance_sampling(log_p, log_phi, f)
+
+
+def truncated_balance_heuristic(
+    log_p: ArrayLike, log_q: ArrayLike, counts: ArrayLike, f: ArrayLike, M: ArrayLike
+) -> Any:
+    r"""Truncated balance-heuristic estimate.
+
+    .. math::
+
+        \check\mu_{BH} = \frac{1}{N}\sum_{k=1}^J\sum_{i=1}^{N_k}
+            \min\Big\{M, \frac{p(z_{ik})}{\Phi(z_{ik})}\Big\} f(z_{ik}),
+        \qquad \Phi = \sum_{j=1}^J \frac{N_j}{N} q_j,
+
+    seed eq. (4.2).  The threshold is compared with :math:`p/\Phi` where :math:`\Phi` is
+    the *normalised* mixture, and the sum carries the :math:`1/N` (compare erratum
+    ``eq-4.8-optimist-estimator``, where the seed's (4.8) drops it).
+
+    Parameters
+    ----------
+    log_p, log_q, counts, f : array_like
+        As in :func:`balance_heuristic`.
+    M : array_like
+        Threshold(s) ``> 0``; scalar or broadcastable to the output shape ``(...)``
+        (per-target thresholds, e.g. :func:`adaptive_threshold` of each arm).
+
+    Returns
+    -------
+    numpy.ndarray or float
+    """
+    log_phi = log_mixture_density(log_q, counts)
+    return truncated_importance_sampling(log_p, log_phi, f, M)
+
+
+# ----------------------------------------------------------------------------------------
+# adaptive threshold (Theorem 4.1.1)
+# ----------------------------------------------------------------------------------------
+def log_adaptive_threshold(
+    n: ArrayLike, log_d_renyi: ArrayLike, eps: ArrayLike, log_inv_delta: ArrayLike
+) -> Any:
+    r"""Logarithm of the adaptive truncation threshold of seed Theorem 4.1.1.
+
+    .. math::
+
+        \log M_N = \frac{\log N + \epsilon D_{1+\epsilon}(P\|\Phi)
+                         - \log\log(1/\delta)}{1+\epsilon},
+
+    computed entirely in log space, so that it stays finite for huge ``N`` and for
+    confidence levels with :math:`\log(1/\delta)` of order :math:`10^{300}`.
+
+    Parameters
+    ----------
+    n : array_like
+        Number of samples ``N >= 1``.
+    log_d_renyi : array_like
+        :math:`D_{1+\epsilon}(P\|\Phi)` in nats (``>= 0``; ``inf`` gives ``inf``).
+    eps : array_like
+        :math:`\epsilon \in (0, 1]`.
+    log_inv_delta : array_like
+        :math:`\log(1/\delta) > 0`.
+
+    Returns
+    -------
+    numpy.ndarray or float
+    """
+    nn = _as_float_array(n, "n")
+    if (nn < 1).any() or not np.isfinite(nn).all():
+        raise ValueError(f"n must be a finite number of samples >= 1, got {nn.min()}")
+    D = _as_float_array(log_d_renyi, "log_d_renyi")
+    if (D < -_RENYI_TOL).any():
+        raise ValueError(
+            f"log_d_renyi must be >= 0 (a Rényi divergence in nats), got {D.min()}; "
+            "pass D = log d, not a negative number"
+        )
+    e = _check_eps(eps)
+    li = _as_float_array(log_inv_delta, "log_inv_delta")
+    if (li <= 0).any():
+        raise ValueError(f"log_inv_delta must be > 0 (delta in (0, 1)), got {li.min()}")
+    D = np.maximum(D, 0.0)
+    out = (np.log(nn) + e * D - np.log(li)) / (1.0 + e)
+    return out[()]
+
+
+def adaptive_threshold(n: ArrayLike, d_renyi: ArrayLike, eps: ArrayLike, delta: ArrayLike) -> Any:
+    r"""Adaptive truncation threshold of seed Theorem 4.1.1.
+
+    .. math::
+
+        M_N = \left(\frac{N\, d_{1+\epsilon}(P\|\Phi)^{\epsilon}}{\log(1/\delta)}
+              \right)^{\frac{1}{1+\epsilon}}.
+
+    With this threshold the truncated balance heuristic concentrates exponentially
+    (seed eqs. (4.5)-(4.6)).  Computed via :func:`log_adaptive_threshold`.
+
+    Parameters
+    ----------
+    n : array_like
+        Number of samples ``N >= 1``.
+    d_renyi : array_like
+        Exponentiated divergence :math:`d_{1+\epsilon}(P\|\Phi) \ge 1` (``inf`` allowed,
+        giving ``M = inf``, i.e. no truncation).
+    eps : array_like
+        :math:`\epsilon \in (0, 1]`.
+    delta : array_like
+        Confidence level in ``(0, 1)``.
+
+    Returns
+    -------
+    numpy.ndarray or float
+    """
+    d = _as_float_array(d_renyi, "d_renyi")
+    if (d < 1.0 - _RENYI_TOL).any():
+        raise ValueError(
+            f"d_renyi must be >= 1 (an exponentiated Rényi divergence), got {d.min()}; "
+            "if you have D in nats, pass exp(D)"
+        )
+    dl = _as_float_array(delta, "delta")
+    if ((dl <= 0) | (dl >= 1)).any():
+        raise ValueError(
+            f"delta must lie in (0, 1), got {dl.ravel()[((dl <= 0) | (dl >= 1)).ravel()][0]}"
+        )
+    log_m = log_adaptive_threshold(n, np.log(np.maximum(d, 1.0)), eps, -np.log(dl))
+    with np.errstate(over="ignore"):
+        out = np.exp(np.asarray(log_m))
+    return out[()]
+
+
+def _check_eps(eps: ArrayLike) -> NDArray[np.float64]:
+    e = _as_float_array(eps, "eps")
+    if ((e <= 0) | (e > 1)).any():
+        raise ValueError(f"eps must lie in (0, 1] (Rényi order 1 + eps), got {e.ravel()[0]}")
+    return e
+
+
+# ----------------------------------------------------------------------------------------
+# effective sample size (Section 5.3)
+# ----------------------------------------------------------------------------------------
+def effective_sample_size(log_w: ArrayLike) -> Any:
+    r"""Kish effective sample size of importance weights (seed eq. (5.14)).
+
+    .. math::
+
+        \widehat{ESS} = \frac{\|w\|_1^2}{\|w\|_2^2}
+        = \exp\big(2\,\mathrm{LSE}(\log w) - \mathrm{LSE}(2\log w)\big).
+
+    Invariant to multiplying all weights by a constant (adding a constant to ``log_w``);
+    equals ``N`` for equal weights and 1 when one weight dominates.
+
+    Parameters
+    ----------
+    log_w : array_like, shape (..., N)
+        Log importance weights (``-inf`` = zero weight); leading axes are batches.
+
+    Returns
+    -------
+    numpy.ndarray or float
+        Shape ``(...)``.
+    """
+    lw = _check_log_density(log_w, "log_w", allow_neg_inf=True)
+    if np.isneginf(lw).all(axis=-1).any():
+        raise ValueError("log_w: all weights of a batch are zero (-inf); the ESS is undefined")
+    out = np.exp(2.0 * logsumexp(lw, axis=-1) - logsumexp(2.0 * lw, axis=-1))
+    return out[()]
+
+
+def renyi_from_ess(log_w: ArrayLike) -> Any:
+    r"""ESS-based estimate of the exponentiated 2-Rényi divergence (seed eq. (5.13)).
+
+    .. math::
+
+        \hat d_2(P\|Q) = \frac{N}{\widehat{ESS}} = N\,\frac{\|w\|_2^2}{\|w\|_1^2},
+
+    motivated by :math:`ESS = N / d_2(P\|Q)` (seed eq. (5.15), Kong 1992).  Consistent but
+    of high (possibly infinite) variance; the seed notes it was useless in practice.
+
+    Parameters
+    ----------
+    log_w : array_like, shape (..., N)
+
+    Returns
+    -------
+    numpy.ndarray or float
+    """
+    lw = _check_log_density(log_w, "log_w", allow_neg_inf=True)
+    return (lw.shape[-1] / np.asarray(effective_sample_size(lw)))[()]
