@@ -202,12 +202,25 @@ def renyi_divergence_matrix(
                 diff = targets.means[s:e, None, :] - behaviours.means[None, :, :]
                 out[s:e] = np.sum(diff * diff * scale, axis=-1)
             return out
+        # sum_i log(lam_i) separates into log|Sigma_P| - log|Sigma_Q|; only log1p is pairwise.
+        u = a - 1.0
+        inv_vq = 1.0 / vq
+        logdet_gap = targets.logdets[:, None] - behaviours.logdets[None, :]
         for s in range(0, K, block):
             e = min(K, s + block)
-            lam = vp[s:e, None, :] / vq[None, :, :]
+            lam = vp[s:e, None, :] * inv_vq[None, :, :]
             diff = targets.means[s:e, None, :] - behaviours.means[None, :, :]
-            y2 = diff * diff / vq[None, :, :]
-            out[s:e] = _divergence_from_spectrum(lam, y2, a)
+            denom = 1.0 - u * (lam - 1.0)
+            ok = denom > 0.0
+            finite = np.all(ok, axis=-1)
+            safe = np.where(ok, denom, 1.0)
+            quad = (0.5 * a) * np.einsum("kjd,kjd->kj", diff * diff, inv_vq[None, :, :] / safe)
+            if u == 0.0:
+                logterm = np.sum(1.0 - lam, axis=-1)
+            else:
+                logterm = np.sum(np.log1p(np.where(ok, u * (1.0 - lam), 0.0)), axis=-1) / u
+            block_out = np.maximum(quad - 0.5 * (logterm + logdet_gap[s:e]), 0.0)
+            out[s:e] = np.where(finite, block_out, np.inf)
         return out
     for k in range(K):
         pk = targets[k]

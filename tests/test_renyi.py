@@ -265,3 +265,13 @@ def test_mismatched_dimensions_and_types():
         renyi_divergence(Gaussian([0.0, 0.0], [1.0, 1.0]), Gaussian(0.0, 1.0), 2.0)
     with pytest.raises(TypeError, match="Gaussian"):
         renyi_divergence(Gaussian(0.0, 1.0), 3.0, 2.0)  # type: ignore[arg-type]
+
+
+def test_matrix_near_alpha_one_is_continuous():
+    """log1p keeps (alpha - 1) -> 0 free of cancellation in the vectorised path too."""
+    rng = np.random.default_rng(4)
+    bt = GaussianBatch(rng.normal(size=(3, 2)), rng.uniform(0.3, 2.0, size=(3, 2)))
+    bb = GaussianBatch(rng.normal(size=(4, 2)), rng.uniform(0.3, 2.0, size=(4, 2)))
+    kl = renyi_divergence_matrix(bt, bb, 1.0)
+    near = renyi_divergence_matrix(bt, bb, 1.0 + 1e-12)
+    np.testing.assert_allclose(near, kl, rtol=1e-9)
