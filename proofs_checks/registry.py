@@ -242,7 +242,8 @@ def claim(
     Parameters
     ----------
     id : str
-        Claim id: lowercase letters, digits, ``.``, ``-``, ``_`` and ``:``.
+        Claim id: ASCII letters, digits, ``.``, ``-``, ``_`` and ``:`` (the erratum id
+        cited in library docstrings, e.g. ``eq-A.25-sum-integral``).
     seed_ref, statement : str
         Seed reference and statement (non-empty).
     formula : str, optional
@@ -252,11 +253,11 @@ def claim(
     if (
         not isinstance(id, str)
         or not id
-        or any(not (c.isalnum() or c in ".-_:") for c in id)
-        or id != id.lower()
+        or any(not (c.isascii() and (c.isalnum() or c in ".-_:")) for c in id)
     ):
         raise ValueError(
-            f"claim id must be a non-empty lowercase string of [a-z0-9.-_:], got {id!r}"
+            f"claim id must be a non-empty string of [A-Za-z0-9.-_:], got {id!r} "
+            "(e.g. 'thm-4.4.1-schedule-sum' or 'eq-A.25-sum-integral')"
         )
     if expected not in ("holds", "erratum"):
         raise ValueError(

@@ -1,0 +1,87 @@
+"""``mis-theory verify``: run the machine checks of the seed's claims.
+
+Examples
+--------
+``mis-theory verify`` runs the whole registry with the ``standard`` budget;
+``mis-theory verify --only 'thm-4.4.*' --budget quick --json out.json --markdown out.md``.
+Exit status 0 when no claim ``fails``, 1 otherwise, 2 on a usage error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from mis_theory.cli.common import CLIError
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers: Any) -> argparse.ArgumentParser:
+    """Add the ``verify`` sub-command to ``subparsers``."""
+    p = subparsers.add_parser(
+        "verify",
+        help="check the seed's claims (symbolic, numeric, statistical)",
+        description="Run the proofs_checks registry: every claim of the seed with its checks.",
+    )
+    p.add_argument(
+        "--budget",
+        default="standard",
+        choices=("quick", "standard", "thorough"),
+        help="compute budget (default: standard, whole registry in < 3 min on 2 cores)",
+    )
+    p.add_argument(
+        "--only",
+        action="append",
+        metavar="PATTERN",
+        help="claim ids to run: glob (fnmatch) or regular expression; repeatable",
+    )
+    p.add_argument("--json", dest="json_path", metavar="FILE", help="write the JSON report")
+    p.add_argument(
+        "--markdown", dest="markdown_path", metavar="FILE", help="write the Markdown report"
+    )
+    p.add_argument("--jobs", type=int, default=2, help="parallel workers (default 2)")
+    p.add_argument("--seed", type=int, default=None, help="base seed (default 20261213)")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.add_argument("--list", action="store_true", help="list the selected claim ids and exit")
+    p.add_argument("--quiet", action="store_true", help="print only the summary")
+    p.set_defaults(func=run)
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the selected claims; print table and summary; write reports. Returns exit status."""
+    from dataclasses import replace
+
+    from proofs_checks.budget import get_budget
+    from proofs_checks.report import format_summary, format_table, write_json, write_markdown
+    from proofs_checks.runner import run_claims, select_claims
+
+    if args.jobs < 1:
+        raise CLIError(f"must be a positive integer, got {args.jobs}", "--jobs")
+    budget = get_budget(args.budget)
+    if args.seed is not None:
+        budget = replace(budget, seed=int(args.seed))
+    try:
+        selected = select_claims(args.only)
+    except ValueError as exc:
+        raise CLIError(str(exc), "--only") from None
+    if args.list:
+        for c in selected:
+            print(f"{c.id}\t{c.seed_ref}\t{c.expected}")
+        return 0
+    report = run_claims(
+        selected, budget=budget, only=args.only, n_jobs=args.jobs, progress=not args.no_progress
+    )
+    if not args.quiet:
+        print(format_table(report))
+        print()
+    print(format_summary(report))
+    if args.json_path:
+        write_json(report, args.json_path)
+        print(f"JSON report: {args.json_path}", file=sys.stderr)
+    if args.markdown_path:
+        write_markdown(report, args.markdown_path)
+        print(f"Markdown report: {args.markdown_path}", file=sys.stderr)
+    return report.exit_status
