@@ -1,0 +1,128 @@
+"""Numba kernels of the OPTIMIST index (seed eq. (4.8), corrected).
+
+The kernels receive only precomputed per-step quantities; every formula with a seed
+reference (thresholds, bonus, divergences, schedules) is computed by the library
+(:mod:`mis_theory.bounds`, :mod:`mis_theory.estimators`, :mod:`mis_theory.renyi`,
+:mod:`mis_theory.mixture`) outside the kernel.
+
+Layout.  ``dens[k, x]`` holds ``p_x(z_k) * exp(-c_k)`` for sample ``k`` and arm ``x``, where
+``c_k`` is a per-sample scale (the log-density of the behaviour that generated ``z_k``);
+``phi_sum[k] = sum_j n_j p_{x_j}(z_k) exp(-c_k)`` is ``t * Phi_t(z_k) * exp(-c_k)``.  The
+balance-heuristic weight is then scale free:
+
+.. math::
+
+    \\frac{p_x(z_k)}{\\Phi_t(z_k)} = \\frac{t\\, \\mathrm{dens}[k, x]}{\\mathrm{phi\\_sum}[k]}.
+
+The array is stored sample-major (one contiguous row of all arms per sample), so the loop
+over arms is a unit-stride loop with one independent accumulator per arm: it vectorises
+without re-association (``fastmath=False``), and every arm's sum is accumulated in the same
+order ``k = 0, 1, ..., t-1`` whatever the number of threads, so the result does not depend on
+the thread count.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+__all__ = ["tbh_index_serial", "tbh_index_parallel", "tbh_index"]
+
+_BLOCK = 32  # arms per parallel task
+
+
+@njit(cache=True, fastmath=False)
+def _weights_factor(phi_sum: np.ndarray, t: int) -> np.ndarray:  # pragma: no cover - numba
+    inv = np.empty(t)
+    for k in range(t):
+        inv[k] = t / phi_sum[k]
+    return inv
+
+
+@njit(cache=True, fastmath=False)
+def tbh_index_serial(
+    dens: np.ndarray, phi_sum: np.ndarray, f: np.ndarray, m: np.ndarray, t: int
+) -> np.ndarray:  # pragma: no cover - compiled by numba
+    """Truncated balance-heuristic estimates of all arms (serial kernel).
+
+    .. math::
+
+        \\check\\mu_t(x) = \\frac{1}{t} \\sum_{k=0}^{t-1}
+        \\min\\Bigl\\{M_t(x), \\frac{p_x(z_k)}{\\Phi_t(z_k)}\\Bigr\\} f(z_k)
+
+    Parameters
+    ----------
+    dens : (>= t, K) float64, scaled densities (see module docstring)
+    phi_sum : (>= t,) float64
+    f : (>= t,) float64 payoffs
+    m : (K,) float64 truncation thresholds ``M_t(x)`` (may be ``inf``)
+    t : int, number of samples
+
+    Returns
+    -------
+    (K,) float64
+    """
+    n_arms = dens.shape[1]
+    acc = np.zeros(n_arms)
+    inv = _weights_factor(phi_sum, t)
+    for k in range(t):
+        fk = f[k]
+        if fk == 0.0:
+            continue
+        ik = inv[k]
+        row = dens[k]
+        for x in range(n_arms):
+            w = row[x] * ik
+            if w > m[x]:
+                w = m[x]
+            acc[x] += w * fk
+    for x in range(n_arms):
+        acc[x] /= t
+    return acc
+
+
+@njit(cache=True, fastmath=False, parallel=True)
+def tbh_index_parallel(
+    dens: np.ndarray, phi_sum: np.ndarray, f: np.ndarray, m: np.ndarray, t: int
+) -> np.ndarray:  # pragma: no cover - compiled by numba
+    """Same as :func:`tbh_index_serial`, arms split in blocks over threads (``prange``).
+
+    Each arm is owned by exactly one block and summed in the order ``k = 0..t-1``, so the
+    result is bitwise identical to the serial kernel for any number of threads.
+    """
+    n_arms = dens.shape[1]
+    acc = np.zeros(n_arms)
+    inv = _weights_factor(phi_sum, t)
+    n_blocks = (n_arms + _BLOCK - 1) // _BLOCK
+    for b in prange(n_blocks):
+        lo = b * _BLOCK
+        hi = min(lo + _BLOCK, n_arms)
+        loc = np.zeros(hi - lo)
+        for k in range(t):
+            fk = f[k]
+            if fk == 0.0:
+                continue
+            ik = inv[k]
+            for x in range(lo, hi):
+                w = dens[k, x] * ik
+                if w > m[x]:
+                    w = m[x]
+                loc[x - lo] += w * fk
+        for x in range(lo, hi):
+            acc[x] = loc[x - lo] / t
+    return acc
+
+
+def tbh_index(
+    dens: np.ndarray,
+    phi_sum: np.ndarray,
+    f: np.ndarray,
+    m: np.ndarray,
+    t: int,
+    *,
+    parallel: bool = False,
+) -> np.ndarray:
+    """Dispatch to the serial or the parallel kernel (identical results)."""
+    if parallel:
+        return tbh_index_parallel(dens, phi_sum, f, m, t)
+    return tbh_index_serial(dens, phi_sum, f, m, t)

@@ -1,0 +1,685 @@
+r"""OPTIMIST (seed Algorithm 4.1) and OPTIMIST2 (seed Algorithm 4.2).
+
+Both agents play Gaussian hyperpolicies ``p_x = N(mu_x, diag(sigma_x^2))`` and rank them by the
+index of seed eq. (4.9), with the estimator of seed eq. (4.8) written correctly
+(erratum ``eq-4.8-optimist-estimator``) and the bonus evaluated at the *candidate* arm
+(erratum ``eq-4.9-bonus-arm``):
+
+.. math::
+
+    \check\mu_t(x) &= \frac{1}{t}\sum_{k=0}^{t-1}
+        \min\Bigl\{M_t(x), \frac{p_x(z_k)}{\Phi_t(z_k)}\Bigr\} f(z_k),
+        \qquad \Phi_t = \frac{1}{t}\sum_{j=0}^{t-1} p_{x_j},\\
+    M_t(x) &= \Bigl(\frac{t\, d_{1+\epsilon}(p_x\|\Phi_t)^\epsilon}{\log(1/\delta_t)}
+        \Bigr)^{\frac{1}{1+\epsilon}},\\
+    B_t^\epsilon(x) &= \check\mu_t(x) + \|f\|_\infty\Bigl(\sqrt2 + \tfrac43\Bigr)
+        \Bigl(\frac{d_{1+\epsilon}(p_x\|\Phi_t)\log(1/\delta_t)}{t}\Bigr)^{\frac{\epsilon}{1+\epsilon}}.
+
+The seed prints (4.8) without the ``1/t``, with the mixture sum over ``j = 1..t-1`` and with
+``M_{t-1}``; as printed, the truncation compares ``p / sum_j p_j`` (which already carries a
+``1/t``) with an undivided threshold, so it never truncates.  (4.9) prints the bonus with
+``d(p_{x_t} || Phi_t)`` (the previously played arm) instead of the candidate ``p_x``.
+
+The divergence to the mixture is replaced by the harmonic-mean upper bound of seed
+Theorem 5.1.1 (:func:`mis_theory.mixture.log_harmonic_mean_bound`) over exact pairwise
+Gaussian divergences (:func:`mis_theory.renyi.renyi_divergence_matrix`):
+
+.. math::
+
+    d_{1+\epsilon}(p_x\|\Phi_t) \le \frac{t}{S_t(x)},\qquad
+    S_t(x) = \sum_{j} n_j\, e^{-D_{1+\epsilon}(p_x\|p_j)},
+
+with ``S_t`` kept in log space and updated in ``O(K)`` per step.  ``||f||_inf`` is the *known*
+bound on the payoff (a constructor argument), never the largest payoff seen (one of the
+public code's mistakes, ``docs/DESIGN.md``).
+
+Implementation (both agents): the scaled density matrix ``dens[k, x] = p_x(z_k) e^{-c_k}``
+(``c_k`` the log-density of the behaviour that generated ``z_k``) is filled one sample at a
+time (``O(K)`` per step), the unnormalised mixture ``phi_sum[k] = t Phi_t(z_k) e^{-c_k}`` is
+updated incrementally (``O(t)`` per step) and the index is computed by the fused numba kernel
+of :mod:`mis_theory.agents._kernels` (``O(K t)`` per step, memory ``O(K T)``).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from fractions import Fraction
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from mis_theory._validation import check_finite_array, check_positive, check_probability
+from mis_theory.agents._kernels import tbh_index
+from mis_theory.agents.base import Agent
+from mis_theory.bounds import (
+    exploration_bonus,
+    log_inv_delta_discrete,
+    log_inv_delta_discretized,
+    max_std_ratio,
+    tau_schedule,
+)
+from mis_theory.distributions import GaussianBatch
+from mis_theory.estimators import log_adaptive_threshold
+from mis_theory.mixture import log_harmonic_mean_bound
+from mis_theory.renyi import renyi_divergence_matrix
+
+__all__ = ["Optimist", "Optimist2", "diagonal_batch"]
+
+_MAX_LOG_RATIO = 700.0  # exp(700) is still finite in float64
+
+
+def diagonal_batch(means: ArrayLike, variances: ArrayLike) -> GaussianBatch:
+    """A :class:`GaussianBatch` of diagonal Gaussians, robust to the ``K == d`` ambiguity.
+
+    ``GaussianBatch(means, covs)`` reads a symmetric ``(d, d)`` ``covs`` as one shared full
+    covariance, so ``(K, d)`` variances with ``K == d`` are ambiguous (``K = d = 2`` with rows
+    ``(2, 1), (1, 2)`` silently becomes the shared matrix ``[[2, 1], [1, 2]]``).  A single
+    member is passed as shared ``(d,)`` variances (diagonal fast path); ``K == d > 1`` as
+    ``(K, d, d)`` diagonal matrices.
+    """
+    m = np.atleast_2d(np.asarray(means, dtype=np.float64))
+    v = np.asarray(variances, dtype=np.float64)
+    if v.ndim == 1:
+        v = np.broadcast_to(v, m.shape)
+    k, d = m.shape
+    if k == 1:
+        # a (1, d) array would be read as a (d, d) matrix when d == 1: pass the shared form
+        return GaussianBatch(m, np.ascontiguousarray(v[0]))
+    if k == d:
+        return GaussianBatch(m, v[:, :, None] * np.eye(d)[None, :, :])
+    return GaussianBatch(m, np.ascontiguousarray(v))
+
+
+def _check_eps(eps: float) -> float:
+    e = check_positive(eps, "eps")
+    if e > 1.0:
+        raise ValueError(f"eps must lie in (0, 1] (Rényi order 1 + eps), got {e!r}")
+    return e
+
+
+def _check_payoff(payoff: float, f_inf: float) -> float:
+    p = float(payoff)
+    if not math.isfinite(p) or p < 0.0 or p > f_inf:
+        raise ValueError(
+            f"payoff={payoff!r} is outside [0, f_inf] = [0, {f_inf}]; the OPTIMIST bounds need a "
+            "non-negative payoff bounded by the known f_inf (map returns affinely into that range)"
+        )
+    return p
+
+
+class _IndexState:
+    """Shared storage of the scaled density matrix, mixture sums and payoffs."""
+
+    def __init__(self, capacity: int, n_cols: int, dim: int) -> None:
+        self.capacity = max(16, int(capacity))
+        self.dens = np.empty((self.capacity, n_cols))
+        self.phi_sum = np.empty(self.capacity)
+        self.f = np.empty(self.capacity)
+        self.scale = np.empty(self.capacity)
+        self.thetas = np.empty((self.capacity, dim))
+
+    def ensure(self, t: int) -> None:
+        """Make room for sample index ``t`` (amortised doubling)."""
+        if t < self.capacity:
+            return
+        new = max(2 * self.capacity, t + 1)
+        for name in ("dens", "phi_sum", "f", "scale", "thetas"):
+            old = getattr(self, name)
+            arr = np.empty((new, *old.shape[1:]))
+            arr[: self.capacity] = old[: self.capacity]
+            setattr(self, name, arr)
+        self.capacity = new
+
+
+def _scaled_row(log_row: np.ndarray, c: float) -> np.ndarray:
+    shifted = log_row - c
+    top = float(np.max(shifted))
+    if top > _MAX_LOG_RATIO:
+        raise FloatingPointError(
+            f"a density ratio p_x(z)/p_behaviour(z) = exp({top:.1f}) overflows float64; the "
+            "sample lies implausibly far in the tail of its own behaviour"
+        )
+    return np.exp(shifted)
+
+
+def _index_terms(
+    log_d: np.ndarray, t: int, log_inv_delta: float, eps: float, f_inf: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Thresholds ``M_t(x)`` and bonuses of all arms from ``log d(p_x || Phi_t)``.
+
+    Arms with ``d = inf`` (no finite divergence to any played behaviour) get ``M = inf``
+    (no truncation) and an infinite bonus.
+    """
+    n = log_d.size
+    m = np.full(n, np.inf)
+    bonus = np.full(n, np.inf)
+    fin = np.isfinite(log_d)
+    if fin.any():
+        ld = np.maximum(log_d[fin], 0.0)
+        with np.errstate(over="ignore"):
+            m[fin] = np.exp(log_adaptive_threshold(t, ld, eps, log_inv_delta))
+            d = np.exp(ld)
+        bonus[fin] = exploration_bonus(d, t, log_inv_delta, eps, f_inf)
+    return m, bonus
+
+
+class Optimist(Agent):
+    r"""OPTIMIST on a finite set of Gaussian hyperpolicies (seed Algorithm 4.1).
+
+    Parameters
+    ----------
+    arms : GaussianBatch
+        The ``K`` hyperpolicies (any dimension; covariances of any kind accepted by
+        :func:`mis_theory.renyi.renyi_divergence_matrix`; learnable standard deviations are
+        simply arms with different variances).
+    f_inf : float
+        Known bound :math:`\|f\|_\infty` on the payoff; payoffs must lie in ``[0, f_inf]``.
+    delta : float, default 0.2
+        Overall confidence; the schedule is the one of seed Theorem 4.4.1,
+        :math:`\delta_t = 3\delta / (t^2\pi^2 K)` (:func:`mis_theory.bounds.log_inv_delta_discrete`).
+        Seed Table 5.1 uses 0.2.
+    eps : float, default 1.0
+        Order :math:`\epsilon \in (0, 1]` (Rényi order :math:`1+\epsilon`).
+    initial_arm : int, optional
+        The arbitrary initial arm :math:`x_0`; default the middle arm ``K // 2``.
+    horizon : int, default 1024
+        Capacity hint for the preallocated arrays (they grow automatically).
+    rng : numpy.random.Generator, optional
+        Unused (ties are broken deterministically: smallest index), kept for the contract.
+    parallel : bool, default False
+        Use the ``prange`` kernel (bitwise-identical results for any thread count).
+
+    Notes
+    -----
+    Cost per step: ``O(K)`` for the new density row and the divergence sums, ``O(t)`` for
+    the mixture update and ``O(K t)`` for the index; memory ``O(K T)``.
+    """
+
+    def __init__(
+        self,
+        arms: GaussianBatch,
+        *,
+        f_inf: float,
+        delta: float = 0.2,
+        eps: float = 1.0,
+        initial_arm: int | None = None,
+        horizon: int = 1024,
+        rng: np.random.Generator | None = None,
+        parallel: bool = False,
+    ) -> None:
+        if not isinstance(arms, GaussianBatch):
+            raise TypeError(
+                f"arms must be a mis_theory.distributions.GaussianBatch, got {type(arms).__name__}"
+            )
+        super().__init__(arms, rng=rng)
+        self.f_inf = check_positive(f_inf, "f_inf")
+        self.delta = check_probability(delta, "delta")
+        self.eps = _check_eps(eps)
+        self.alpha = 1.0 + self.eps
+        self.parallel = bool(parallel)
+        k = self.n_arms
+        self.initial_arm = k // 2 if initial_arm is None else self._check_arm(initial_arm)
+        # D[x, j] = D_{1+eps}(p_x || p_j), exact (seed eq. (5.4), corrected in renyi.py)
+        self._div = renyi_divergence_matrix(arms, arms, self.alpha)
+        self._neg_div = -self._div
+        self._log_s = np.full(k, -np.inf)
+        self.counts = np.zeros(k, dtype=np.int64)
+        self._state = _IndexState(horizon, k, arms.dim)
+        self._cache_t = -1
+        self._cache_idx: np.ndarray | None = None
+
+    # ---------------------------------------------------------------- quantities
+    def log_inv_delta(self, t: int | None = None) -> float:
+        """:math:`\\log(1/\\delta_t)` of seed Theorem 4.4.1 at step ``t`` (default: now)."""
+        t = self.t if t is None else t
+        return float(log_inv_delta_discrete(t, self.n_arms, self.delta))
+
+    def log_renyi_bounds(self) -> np.ndarray:
+        r"""Harmonic-mean bound on :math:`D_{1+\epsilon}(p_x\|\Phi_t)` for every arm, in nats.
+
+        Equals ``log_harmonic_mean_bound(D[:, played], counts[played] / t)`` (seed
+        Theorem 5.1.1), maintained incrementally as :math:`\log t - \log S_t(x)`.
+        """
+        t = self.t
+        if t == 0:
+            return np.full(self.n_arms, np.inf)
+        return math.log(t) - self._log_s
+
+    def thresholds_and_bonuses(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(M_t(x), bonus_t(x))`` for all arms at the current step."""
+        t = self.t
+        if t == 0:
+            inf = np.full(self.n_arms, np.inf)
+            return inf, inf.copy()
+        return _index_terms(self.log_renyi_bounds(), t, self.log_inv_delta(t), self.eps, self.f_inf)
+
+    def estimates(self) -> np.ndarray:
+        r"""Truncated balance-heuristic estimates :math:`\check\mu_t(x)` of all arms."""
+        t = self.t
+        if t == 0:
+            return np.zeros(self.n_arms)
+        m, _ = self.thresholds_and_bonuses()
+        s = self._state
+        return tbh_index(s.dens[:t], s.phi_sum[:t], s.f[:t], m, t, parallel=self.parallel)
+
+    def mixture_density(self) -> np.ndarray:
+        r"""Log of :math:`\Phi_t(z_k)` at every past sample ``k < t`` (for checks)."""
+        t = self.t
+        s = self._state
+        return np.log(s.phi_sum[:t]) + s.scale[:t] - math.log(max(t, 1))
+
+    # ---------------------------------------------------------------- contract
+    def indices(self) -> np.ndarray:
+        """Index :math:`B_t^\\epsilon(x, \\delta_t)` of every arm (``inf`` before any data)."""
+        t = self.t
+        if self._cache_t == t and self._cache_idx is not None:
+            return self._cache_idx.copy()
+        if t == 0:
+            idx = np.full(self.n_arms, np.inf)
+        else:
+            m, bonus = self.thresholds_and_bonuses()
+            s = self._state
+            mu = tbh_index(s.dens[:t], s.phi_sum[:t], s.f[:t], m, t, parallel=self.parallel)
+            idx = mu + bonus
+        self._cache_t, self._cache_idx = t, idx
+        return idx.copy()
+
+    def select(self) -> int:
+        """Initial arm at ``t = 0``, then the first maximiser of the index."""
+        if self.t == 0:
+            return self.initial_arm
+        return int(np.argmax(self.indices()))
+
+    def update(self, arm: int, theta: ArrayLike, payoff: float) -> None:
+        """Add sample ``theta ~ p_arm`` with payoff ``f(theta)``.
+
+        Cost ``O(K + t)``: one density row, the divergence sums and the mixture values.
+        """
+        arm = self._check_arm(arm)
+        th = check_finite_array(theta, "theta").reshape(-1)
+        if th.size != self.arms.dim:
+            raise ValueError(f"theta must have {self.arms.dim} entries, got {th.size}")
+        p = _check_payoff(payoff, self.f_inf)
+        t = self.t
+        s = self._state
+        s.ensure(t)
+        log_row = self.arms.logpdf(th[None, :])[:, 0]
+        c = float(log_row[arm])
+        row = _scaled_row(log_row, c)
+        # mixture at past samples: add the new behaviour's density (O(t))
+        if t:
+            s.phi_sum[:t] += s.dens[:t, arm]
+        self.counts[arm] += 1
+        s.dens[t] = row
+        s.phi_sum[t] = float(self.counts @ row)
+        s.f[t] = p
+        s.scale[t] = c
+        s.thetas[t] = th
+        # divergence sums S(x) += exp(-D(p_x || p_arm)), in log space (O(K))
+        np.logaddexp(self._log_s, self._neg_div[:, arm], out=self._log_s)
+        self._record(arm, p)
+
+
+# ==========================================================================================
+# OPTIMIST2
+# ==========================================================================================
+def _cell_centre_fractions(tau: int) -> list[Fraction]:
+    """Cell centres ``(2 i + 1) / (2 tau)``, ``i = 0..tau-1``, as exact fractions of [0, 1]."""
+    return [Fraction(2 * i + 1, 2 * tau) for i in range(tau)]
+
+
+def _reappears(key: tuple[Fraction, ...], tau_from: int, tau_to: int) -> bool:
+    """Whether the cell-centre point ``key`` belongs to some grid ``tau`` in ``(tau_from, tau_to]``.
+
+    ``p/q`` (reduced, ``q`` even) is a centre of the ``tau`` grid iff ``2 tau / q`` is an odd
+    integer.
+    """
+    for tau in range(tau_from + 1, tau_to + 1):
+        ok = True
+        for fr in key:
+            q = fr.denominator
+            if (2 * tau) % q or ((2 * tau) // q) % 2 == 0:
+                ok = False
+                break
+        if ok:
+            return True
+    return False
+
+
+class Optimist2(Agent):
+    r"""OPTIMIST2: OPTIMIST over an adaptive cell-centre grid of a box (seed Algorithm 4.2).
+
+    The arm space is the box :math:`\mathcal X = \prod_i [lo_i, hi_i] \subset \mathbb R^d`.
+    At step ``t`` the box is discretised into :math:`\tau_t^d` cells with
+    :math:`\tau_t = \lceil t^{1/\kappa}\rceil` (exact integer root,
+    :func:`mis_theory.bounds.tau_schedule`) and the candidate arms are the *cell centres*
+    (erratum ``grid-voxel-side``: the :math:`L D d / \tau_t` term of the proof of seed
+    Theorem 4.4.3 needs every point of the box within half a cell side of a grid point;
+    a vertex grid with the corners has spacing :math:`2D/(\tau_t-1)` and is undefined for
+    :math:`\tau_t = 1`).  The confidence schedule is the one of seed Theorem 4.4.3,
+    :math:`\delta_t = 6\delta / (\pi^2 t^2 (1 + \tau_t^d))`.
+
+    Coordinates.  With ``fixed_std`` given, all ``d`` coordinates are hyperpolicy means and
+    :math:`p_x = N(x, \mathrm{diag}(\sigma^2))`.  With ``fixed_std=None`` the coordinates are
+    :math:`(\mu, \rho)` with ``d = 2 m`` and :math:`p_x = N(\mu, \mathrm{diag}(e^{2\rho}))`
+    (seed Section 5.2.2).  The log-std box must keep every divergence finite: for all
+    :math:`\sigma_P, \sigma_Q` in the box, :math:`\sigma_P^2 < \frac{\alpha}{\alpha-1}\sigma_Q^2`,
+    i.e. :math:`e^{hi_\rho - lo_\rho} <` ``max_std_ratio(alpha)`` (erratum
+    ``sec-5.1.2-std-ratio``: the seed says "not larger than twice", which gives
+    :math:`d_2 = \infty` at the boundary).
+
+    When the grid refines only the density columns of points not held already are computed
+    (rows are cached by exact rational cell-centre coordinates, and points of the old grid
+    that reappear in a later grid up to the horizon hint are kept), and for those new points
+    the divergence sums against all past behaviours.
+
+    Parameters
+    ----------
+    lo, hi : array_like, shape (d,)
+        The box (``lo < hi``).
+    f_inf : float
+        Known payoff bound; payoffs must lie in ``[0, f_inf]``.
+    kappa : float, default 3
+        Discretisation exponent (seed Theorem 4.4.3 assumes ``kappa >= 2``).
+    delta, eps : float
+        As in :class:`Optimist`.
+    fixed_std : float or array_like, optional
+        Fixed hyperpolicy standard deviation(s); ``None`` means the second half of the
+        coordinates are log-standard deviations.
+    initial_point : array_like, optional
+        :math:`x_0`; default the box centre (the ``tau = 1`` cell centre).
+    horizon : int, default 1024
+        Capacity and retention hint (the largest grid considered for keeping cached points).
+    rng : numpy.random.Generator, optional
+    parallel : bool, default False
+    """
+
+    def __init__(
+        self,
+        lo: ArrayLike,
+        hi: ArrayLike,
+        *,
+        f_inf: float,
+        kappa: float = 3,
+        delta: float = 0.2,
+        eps: float = 1.0,
+        fixed_std: float | ArrayLike | None = None,
+        initial_point: ArrayLike | None = None,
+        horizon: int = 1024,
+        rng: np.random.Generator | None = None,
+        parallel: bool = False,
+    ) -> None:
+        lo_a = check_finite_array(lo, "lo").reshape(-1)
+        hi_a = check_finite_array(hi, "hi").reshape(-1)
+        if lo_a.shape != hi_a.shape or lo_a.size == 0:
+            raise ValueError(
+                f"lo and hi must have the same shape (d,), got {lo_a.shape}, {hi_a.shape}"
+            )
+        if np.any(hi_a <= lo_a):
+            raise ValueError(f"the box needs lo < hi in every coordinate, got lo={lo_a}, hi={hi_a}")
+        self.lo, self.hi = lo_a, hi_a
+        self.dim = d = lo_a.size
+        self.f_inf = check_positive(f_inf, "f_inf")
+        self.delta = check_probability(delta, "delta")
+        self.eps = _check_eps(eps)
+        self.alpha = 1.0 + self.eps
+        self.kappa = check_positive(kappa, "kappa")
+        if self.kappa < 1.0:
+            raise ValueError(
+                f"kappa must be >= 1 (seed Theorem 4.4.3 uses kappa >= 2), got {kappa}"
+            )
+        self.parallel = bool(parallel)
+        self.horizon_hint = max(1, int(horizon))
+        if fixed_std is None:
+            if d % 2:
+                raise ValueError(
+                    f"with fixed_std=None the box holds (mean, log-std) pairs and needs an even "
+                    f"dimension, got d={d}; pass fixed_std to learn the means only"
+                )
+            self.n_mean = d // 2
+            self._fixed_var = None
+            ratio = np.exp(hi_a[self.n_mean :] - lo_a[self.n_mean :])
+            limit = float(max_std_ratio(self.alpha))
+            if np.any(ratio >= limit):
+                bad = int(np.argmax(ratio))
+                raise ValueError(
+                    f"log-std box [{lo_a[self.n_mean + bad]}, {hi_a[self.n_mean + bad]}] allows a "
+                    f"std ratio {ratio[bad]:.4f} >= sqrt(alpha/(alpha-1)) = {limit:.4f} at "
+                    f"alpha = {self.alpha}, where D_alpha is infinite (Assumption 4.4.1 fails); "
+                    "shrink it to a width < log(max_std_ratio(alpha))"
+                )
+        else:
+            self.n_mean = d
+            fs = check_finite_array(fixed_std, "fixed_std").reshape(-1)
+            if fs.size == 1:
+                fs = np.full(d, fs[0])
+            if fs.size != d or np.any(fs <= 0):
+                raise ValueError(f"fixed_std must be positive with 1 or {d} entries, got {fs}")
+            self._fixed_var = fs**2
+        # played behaviours (distinct points) and their counts
+        self._beh_index: dict[tuple, int] = {}
+        self._beh_means: list[np.ndarray] = []
+        self._beh_vars: list[np.ndarray] = []
+        self._beh_counts: list[int] = []
+        self._beh_batch: GaussianBatch | None = None
+        self._beh_counts_arr = np.zeros(0)
+        self._state = _IndexState(horizon, 1, self.n_mean)
+        self._cache_t = -1
+        self._cache_idx: np.ndarray | None = None
+        # initial grid: a single point
+        if initial_point is None:
+            key0: tuple = tuple(Fraction(1, 2) for _ in range(d))
+            x0 = self._coords([key0])
+        else:
+            x0 = check_finite_array(initial_point, "initial_point").reshape(1, -1)
+            if x0.shape[1] != d or np.any(x0 < lo_a) or np.any(x0 > hi_a):
+                raise ValueError(f"initial_point must be a point of the box [lo, hi], got {x0}")
+            key0 = ("x0", *x0[0].tolist())
+        self._tau = 0
+        self._n_grid = 1
+        self._col_keys: list[tuple] = [key0]
+        self._col_coords = x0
+        self._cols_batch = self._batch(x0)
+        self._log_s = np.full(1, -np.inf)
+        super().__init__(self._cols_batch, rng=rng)
+        self.n_regrids = 0
+        self.n_new_columns = 0
+        self.n_reused_columns = 0
+
+    # ---------------------------------------------------------------- geometry
+    def _coords(self, keys: list[tuple]) -> np.ndarray:
+        fr = np.array([[float(f) for f in key] for key in keys], dtype=np.float64)
+        return self.lo + (self.hi - self.lo) * fr
+
+    def _mean_var(self, coords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        coords = np.atleast_2d(coords)
+        if self._fixed_var is None:
+            m = self.n_mean
+            return coords[:, :m], np.exp(2.0 * coords[:, m:])
+        return coords, np.broadcast_to(self._fixed_var, coords.shape)
+
+    def _batch(self, coords: np.ndarray) -> GaussianBatch:
+        mean, var = self._mean_var(coords)
+        return diagonal_batch(mean, var)
+
+    def grid_points(self) -> np.ndarray:
+        """Coordinates ``(K_t, d)`` of the current candidate arms."""
+        return self._col_coords[: self._n_grid].copy()
+
+    @property
+    def tau(self) -> int:
+        """Current number of cells per axis (0 before the first sample: the initial point)."""
+        return self._tau
+
+    def arm_parameters(self, arm: int) -> tuple[np.ndarray, np.ndarray]:
+        arm = self._check_arm(arm)
+        mean, var = self._mean_var(self._col_coords[arm])
+        return mean[0].copy(), np.sqrt(var[0])
+
+    def sample_theta(self, arm: int, rng: np.random.Generator) -> np.ndarray:
+        arm = self._check_arm(arm)
+        return np.asarray(self._cols_batch.sample_member(arm, rng), dtype=np.float64)
+
+    # ---------------------------------------------------------------- regridding
+    def _regrid(self, tau: int) -> None:
+        """Switch to the ``tau``-cell grid, computing only the missing density columns."""
+        t = self.t
+        s = self._state
+        d = self.dim
+        fr = _cell_centre_fractions(tau)
+        grid_keys = [tuple(p) for p in itertools.product(fr, repeat=d)]
+        old_pos = {key: i for i, key in enumerate(self._col_keys)}
+        tau_max = int(tau_schedule(max(self.horizon_hint, t), self.kappa))
+        grid_set = set(grid_keys)
+        keep = [
+            key
+            for key in self._col_keys
+            if key not in grid_set and key[0] != "x0" and _reappears(key, tau, tau_max)
+        ]
+        keys = grid_keys + keep
+        coords = self._coords(keys)
+        n_cols = len(keys)
+        dens = np.empty((s.capacity, n_cols))
+        log_s = np.empty(n_cols)
+        new_idx = []
+        for c, key in enumerate(keys):
+            j = old_pos.get(key)
+            if j is None:
+                new_idx.append(c)
+            else:
+                dens[:t, c] = s.dens[:t, j]
+                log_s[c] = self._log_s[j]
+        if new_idx:
+            new_idx_a = np.asarray(new_idx)
+            batch_new = self._batch(coords[new_idx_a])
+            log_cols = batch_new.logpdf(s.thetas[:t]) - s.scale[None, :t]  # (Knew, t)
+            top = float(np.max(log_cols))
+            if top > _MAX_LOG_RATIO:
+                raise FloatingPointError(
+                    f"a density ratio exp({top:.1f}) overflows float64 on the new grid"
+                )
+            dens[:t, new_idx_a] = np.exp(log_cols).T
+            assert self._beh_batch is not None
+            div = renyi_divergence_matrix(batch_new, self._beh_batch, self.alpha)  # (Knew, J)
+            w = self._beh_counts_arr / t
+            log_d = log_harmonic_mean_bound(div, w)
+            log_s[new_idx_a] = math.log(t) - log_d
+        self.n_new_columns += len(new_idx)
+        self.n_reused_columns += n_cols - len(new_idx)
+        s.dens = dens
+        self._col_keys = keys
+        self._col_coords = coords
+        self._cols_batch = self._batch(coords)
+        self._log_s = log_s
+        self._n_grid = len(grid_keys)
+        self._tau = tau
+        self.arms = self._cols_batch
+        self.n_arms = self._n_grid
+        self.n_regrids += 1
+
+    def _register_behaviour(self, key: tuple, coords: np.ndarray) -> None:
+        j = self._beh_index.get(key)
+        if j is None:
+            mean, var = self._mean_var(coords)
+            self._beh_index[key] = len(self._beh_means)
+            self._beh_means.append(mean[0].copy())
+            self._beh_vars.append(np.array(var[0]))
+            self._beh_counts.append(1)
+            self._beh_batch = diagonal_batch(np.array(self._beh_means), np.array(self._beh_vars))
+        else:
+            self._beh_counts[j] += 1
+        self._beh_counts_arr = np.asarray(self._beh_counts, dtype=np.float64)
+
+    # ---------------------------------------------------------------- quantities
+    def log_inv_delta(self, t: int | None = None) -> float:
+        """:math:`\\log(1/\\delta_t)` of seed Theorem 4.4.3 at step ``t`` (default: now)."""
+        t = self.t if t is None else t
+        return float(log_inv_delta_discretized(t, self.dim, self.kappa, self.delta))
+
+    def log_renyi_bounds(self) -> np.ndarray:
+        """Harmonic-mean bound on ``D(p_x || Phi_t)`` for the current grid, in nats."""
+        t = self.t
+        if t == 0:
+            return np.full(self._n_grid, np.inf)
+        return math.log(t) - self._log_s[: self._n_grid]
+
+    def thresholds_and_bonuses(self) -> tuple[np.ndarray, np.ndarray]:
+        t = self.t
+        if t == 0:
+            inf = np.full(self._n_grid, np.inf)
+            return inf, inf.copy()
+        return _index_terms(self.log_renyi_bounds(), t, self.log_inv_delta(t), self.eps, self.f_inf)
+
+    def estimates(self) -> np.ndarray:
+        t = self.t
+        if t == 0:
+            return np.zeros(self._n_grid)
+        m, _ = self.thresholds_and_bonuses()
+        s = self._state
+        k = self._n_grid
+        return tbh_index(s.dens[:t, :k], s.phi_sum[:t], s.f[:t], m, t, parallel=self.parallel)
+
+    def density_columns(self) -> np.ndarray:
+        """Scaled densities ``p_x(z_k) e^{-c_k}`` of the current grid, shape ``(t, K_t)``."""
+        return self._state.dens[: self.t, : self._n_grid].copy()
+
+    def mixture_density(self) -> np.ndarray:
+        """Log of :math:`\\Phi_t(z_k)` at every past sample ``k < t``."""
+        t = self.t
+        s = self._state
+        return np.log(s.phi_sum[:t]) + s.scale[:t] - math.log(max(t, 1))
+
+    # ---------------------------------------------------------------- contract
+    def indices(self) -> np.ndarray:
+        """Index of every current grid point (``inf`` before any data)."""
+        t = self.t
+        if self._cache_t == t and self._cache_idx is not None:
+            return self._cache_idx.copy()
+        if t == 0:
+            idx = np.full(self._n_grid, np.inf)
+        else:
+            m, bonus = self.thresholds_and_bonuses()
+            s = self._state
+            k = self._n_grid
+            mu = tbh_index(s.dens[:t, :k], s.phi_sum[:t], s.f[:t], m, t, parallel=self.parallel)
+            idx = mu + bonus
+        self._cache_t, self._cache_idx = t, idx
+        return idx.copy()
+
+    def select(self) -> int:
+        if self.t == 0:
+            return 0
+        return int(np.argmax(self.indices()))
+
+    def update(self, arm: int, theta: ArrayLike, payoff: float) -> None:
+        """Add ``theta ~ p_arm`` (``arm`` indexes the current grid) with its payoff."""
+        arm = self._check_arm(arm)
+        th = check_finite_array(theta, "theta").reshape(-1)
+        if th.size != self.n_mean:
+            raise ValueError(f"theta must have {self.n_mean} entries, got {th.size}")
+        p = _check_payoff(payoff, self.f_inf)
+        t = self.t
+        s = self._state
+        s.ensure(t)
+        log_row = self._cols_batch.logpdf(th[None, :])[:, 0]
+        c = float(log_row[arm])
+        row = _scaled_row(log_row, c)
+        if t:
+            s.phi_sum[:t] += s.dens[:t, arm]
+        key = self._col_keys[arm]
+        self._register_behaviour(key, self._col_coords[arm])
+        assert self._beh_batch is not None
+        log_beh = self._beh_batch.logpdf(th[None, :])[:, 0]
+        s.dens[t] = row
+        s.phi_sum[t] = float(self._beh_counts_arr @ _scaled_row(log_beh, c))
+        s.f[t] = p
+        s.scale[t] = c
+        s.thetas[t] = th
+        played = self._batch(self._col_coords[arm : arm + 1])
+        neg = -renyi_divergence_matrix(self._cols_batch, played, self.alpha)[:, 0]
+        np.logaddexp(self._log_s, neg, out=self._log_s)
+        self._record(arm, p)
+        tau = int(tau_schedule(t + 1, self.kappa))
+        if tau != self._tau:
+            self._regrid(tau)
