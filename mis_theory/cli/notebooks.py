@@ -1,0 +1,49 @@
+"""``mis-theory notebooks --out DIR``: execute the verification notebooks, write HTML."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from mis_theory.cli.common import CLIError, emit_json
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "notebooks",
+        help="execute the verification notebooks and write HTML copies",
+        description="Execute every verification notebook in a fresh kernel (their assertions "
+        "must pass) and write an HTML copy of each, figures included, to --out.",
+    )
+    p.add_argument("--out", required=True, type=Path, help="folder for the HTML copies")
+    p.add_argument("--dir", type=Path, default=None, help="folder of .ipynb files")
+    p.add_argument("--only", default=None, help="run only notebooks whose name contains this")
+    p.add_argument("--timeout", type=int, default=600, help="seconds per cell (default 600)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from mis_theory.notebooks import list_notebooks, run_notebooks
+
+    try:
+        paths = list_notebooks(args.dir)
+    except FileNotFoundError as exc:
+        raise CLIError(str(exc), "dir") from None
+    if not paths:
+        raise CLIError("no .ipynb files found", "dir")
+    runs = run_notebooks(args.out, directory=args.dir, only=args.only, timeout=args.timeout)
+    if args.json:
+        emit_json(
+            {
+                "notebooks": [
+                    {"name": r.name, "seconds": r.seconds, "html": str(r.html)} for r in runs
+                ]
+            }
+        )
+    else:
+        for r in runs:
+            print(f"{r.name:40s} {r.seconds:7.1f} s  -> {r.html}")
+    return 0

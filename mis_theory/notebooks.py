@@ -1,0 +1,130 @@
+"""Execute the verification notebooks and export them to HTML.
+
+The notebooks live in the repository's ``notebooks/`` folder and are shipped inside the
+wheel as ``mis_theory/_notebooks`` (see ``pyproject.toml``), so ``mis-theory notebooks``
+works from any install. Execution uses :mod:`nbclient` in a fresh kernel running the
+current interpreter.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+__all__ = ["NotebookRun", "notebook_dir", "list_notebooks", "execute_notebook", "run_notebooks"]
+
+
+@dataclass(frozen=True)
+class NotebookRun:
+    """Outcome of one executed notebook."""
+
+    name: str
+    seconds: float
+    html: Path | None
+
+
+def notebook_dir() -> Path:
+    """The folder holding the ``.ipynb`` files (repository checkout first, then the wheel)."""
+    repo = Path(__file__).resolve().parent.parent / "notebooks"
+    if repo.is_dir() and any(repo.glob("*.ipynb")):
+        return repo
+    packaged = Path(str(resources.files("mis_theory") / "_notebooks"))
+    if packaged.is_dir():
+        return packaged
+    raise FileNotFoundError(
+        "no notebooks found: expected notebooks/*.ipynb next to the package or the packaged "
+        "copy mis_theory/_notebooks; pass --dir"
+    )
+
+
+def list_notebooks(directory: Path | None = None) -> list[Path]:
+    """Sorted ``*.ipynb`` paths of ``directory`` (default :func:`notebook_dir`)."""
+    d = Path(directory) if directory is not None else notebook_dir()
+    return sorted(p for p in d.glob("*.ipynb") if not p.name.startswith("."))
+
+
+@contextlib.contextmanager
+def _interpreter_first_on_path() -> Iterator[None]:
+    """Make the kernel's ``python`` the running interpreter (a venv need not be activated)."""
+    old = os.environ.get("PATH", "")
+    os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + old
+    try:
+        yield
+    finally:
+        os.environ["PATH"] = old
+
+
+def execute_notebook(path: Path, *, timeout: int = 600, parameters: dict | None = None):
+    """Execute one notebook top to bottom in a fresh kernel and return the executed node.
+
+    Parameters
+    ----------
+    path : Path
+        The ``.ipynb`` file (not modified).
+    timeout : int
+        Seconds allowed per cell.
+    parameters : dict, optional
+        Values injected as a first code cell (a "parameters" override, like papermill).
+
+    Raises
+    ------
+    nbclient.exceptions.CellExecutionError
+        If a cell raises (for example a failed assertion).
+    """
+    import nbformat
+    from nbclient import NotebookClient
+
+    nb = nbformat.read(str(path), as_version=4)
+    if parameters:
+        src = "\n".join(f"{k} = {v!r}" for k, v in parameters.items())
+        nb.cells.insert(0, nbformat.v4.new_code_cell(src))
+    env_backend = os.environ.get("MPLBACKEND")
+    os.environ["MPLBACKEND"] = "Agg"
+    try:
+        with _interpreter_first_on_path():
+            client = NotebookClient(
+                nb,
+                timeout=timeout,
+                kernel_name="python3",
+                resources={"metadata": {"path": str(Path(path).parent)}},
+            )
+            client.execute()
+    finally:
+        if env_backend is None:
+            os.environ.pop("MPLBACKEND", None)
+        else:
+            os.environ["MPLBACKEND"] = env_backend
+    return nb
+
+
+def run_notebooks(
+    out_dir: Path | None = None,
+    *,
+    directory: Path | None = None,
+    only: str | None = None,
+    timeout: int = 600,
+) -> list[NotebookRun]:
+    """Execute every notebook; write HTML copies (with figures) to ``out_dir`` if given."""
+    runs: list[NotebookRun] = []
+    for path in list_notebooks(directory):
+        if only and only not in path.name:
+            continue
+        t0 = time.perf_counter()
+        nb = execute_notebook(path, timeout=timeout)
+        html_path = None
+        if out_dir is not None:
+            from nbconvert import HTMLExporter
+
+            out = Path(out_dir)
+            out.mkdir(parents=True, exist_ok=True)
+            body, _ = HTMLExporter().from_notebook_node(nb)
+            html_path = out / (path.stem + ".html")
+            html_path.write_text(body, encoding="utf-8")
+        runs.append(NotebookRun(path.name, time.perf_counter() - t0, html_path))
+    return runs

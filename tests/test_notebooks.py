@@ -1,0 +1,49 @@
+"""The verification notebooks run top to bottom in a fresh kernel (marker ``notebooks``).
+
+Deselect locally with ``-m 'not notebooks'``; CI runs them. Each notebook ends its
+important cells with assertions, so a wrong picture fails the test.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from mis_theory.notebooks import execute_notebook, list_notebooks
+
+NOTEBOOK_DIR = Path(__file__).resolve().parent.parent / "notebooks"
+NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
+
+
+def test_notebooks_exist():
+    names = [p.name for p in NOTEBOOKS]
+    for expected in (
+        "01_renyi_gaussians.ipynb",
+        "02_mis_estimators.ipynb",
+        "03_concentration.ipynb",
+        "04_regret_constants.ipynb",
+        "05_lqg_regret.ipynb",
+    ):
+        assert expected in names
+    assert [p.name for p in list_notebooks(NOTEBOOK_DIR)] == names
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_committed_without_outputs(path):
+    nb = json.loads(path.read_text())
+    for cell in nb["cells"]:
+        if cell["cell_type"] == "code":
+            assert cell.get("outputs", []) == [], f"{path.name}: strip outputs before committing"
+            assert cell.get("execution_count") is None, f"{path.name}: strip execution counts"
+
+
+@pytest.mark.notebooks
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_executes(path, tmp_path):
+    nb = execute_notebook(path, timeout=300)
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    assert code, "notebook has no code cells"
+    errors = [o for c in code for o in c.get("outputs", []) if o.get("output_type") == "error"]
+    assert not errors
