@@ -1,0 +1,1294 @@
+r"""Rényi divergences from a Gaussian (or a Gaussian mixture) to a Gaussian mixture.
+
+OPTIMIST needs :math:`d_\alpha(P\|\Phi)` for a Gaussian target :math:`P` and the mixture
+:math:`\Phi = \sum_k \beta_k Q_k` of the behavioural Gaussians (seed Sec. 5.1.1). It has no
+closed form. This module gives
+
+* two *upper bounds* that are cheap and rigorous: the harmonic-mean bound of seed Thm 5.1.1
+  (eq. (5.3)) and the tightest member of the variational family of seed Lemma A.0.1
+  (a convex program solved with cvxpy);
+* two *reference values*: adaptive quadrature (d <= 2) or a Gauss-Hermite grid (d = 3) with an
+  error estimate, and a Monte-Carlo estimate with an asymptotic confidence interval;
+* the effective-sample-size estimate of seed eqs. (5.13)-(5.14), which the seed itself reports
+  as unreliable (we measure why).
+
+Conventions: :math:`D_\alpha = \frac{1}{\alpha-1}\log\int p^\alpha \Phi^{1-\alpha}` in nats,
+:math:`d_\alpha = e^{D_\alpha}`; :math:`\alpha = 1` is the Kullback-Leibler limit. Every result
+is a frozen dataclass with the field ``D`` and the property ``d`` (``inf`` when ``D`` is
+``inf`` or ``exp`` would overflow). Everything is computed in log space.
+
+Finiteness (used throughout, proved here once). Write
+:math:`h_k = \alpha\log p + (1-\alpha)\log(\beta_k q_k)`, a quadratic with Hessian
+:math:`-\Lambda_k`, :math:`\Lambda_k = \alpha\Sigma_P^{-1} + (1-\alpha)\Sigma_k^{-1}`.
+For :math:`\alpha > 1`, :math:`1-\alpha < 0` and :math:`\beta_k q_k \le \Phi \le K\max_k\beta_k
+q_k` give
+
+.. math::
+    K^{1-\alpha}\min_k e^{h_k} \le p^\alpha\Phi^{1-\alpha} \le \min_k e^{h_k}.
+
+Hence the integral is finite iff :math:`\min_k e^{h_k}` is integrable, i.e. (up to the
+boundary case) iff :math:`\max_k u^\top\Lambda_k u > 0` for every unit vector :math:`u`. A
+single positive-definite :math:`\Lambda_k` (equivalently :math:`\alpha\Sigma_k +
+(1-\alpha)\Sigma_P \succ 0`, i.e. :math:`D_\alpha(P\|Q_k) < \infty`) is sufficient. In d = 1
+it is also necessary (:math:`\Lambda_k` grows with :math:`\sigma_k`, so the widest component
+decides). **In d >= 2 it is not necessary**: for :math:`P = \mathcal N(0, I_2)`,
+:math:`\alpha = 2` and three components with :math:`\Sigma_k^{-1} = I + 3 v_k v_k^\top`
+(:math:`v_k` at 0, 60 and 120 degrees), every :math:`D_2(P\|Q_k) = \infty` (so the harmonic-
+mean bound is :math:`\infty`) while :math:`\max_k u^\top\Lambda_k u \ge 1/4` for all unit
+:math:`u`, so :math:`D_2(P\|\Phi) < \infty`; no convex combination of the :math:`\Lambda_k` is
+positive definite either (the uniform one is :math:`-I/2`), so the S-lemma certificate fails
+too. We decide the sign of :math:`\min_u\max_k u^\top\Lambda_k u` numerically
+(:func:`_mixture_order_finite`). For :math:`\alpha < 1` the integral is always finite
+(:math:`\Phi^{1-\alpha} \le \sum_k(\beta_k q_k)^{1-\alpha}` and every :math:`\Lambda_k \succ 0`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy import integrate, optimize, special, stats
+from scipy.linalg import cho_solve, solve_triangular
+
+from mis_theory._validation import (
+    check_alpha,
+    check_generator,
+    check_positive_int,
+    check_probability,
+)
+from mis_theory.distributions import Gaussian, GaussianMixture
+from mis_theory.renyi import renyi_divergence, renyi_finite
+
+__all__ = [
+    "MixtureBound",
+    "VariationalBound",
+    "QuadratureResult",
+    "MonteCarloResult",
+    "ESSEstimate",
+    "harmonic_mean_bound",
+    "log_harmonic_mean_bound",
+    "mixture_harmonic_bound",
+    "variational_bound",
+    "renyi_quadrature",
+    "renyi_monte_carlo",
+    "ess_divergence_estimate",
+    "mixture_renyi_finite",
+]
+
+_LOG_MAX = 709.0  # exp(709) ~ 8.2e307 < float max
+_LOG_2PI = math.log(2.0 * math.pi)
+
+
+def _exp_or_inf(D: float) -> float:
+    if math.isnan(D):  # pragma: no cover - never produced by this module
+        raise ValueError("D is NaN")
+    if D > _LOG_MAX:
+        return math.inf
+    return math.exp(D)
+
+
+# ----------------------------------------------------------------------------- results
+@dataclass(frozen=True)
+class MixtureBound:
+    r"""Harmonic-mean upper bound :math:`D \ge D_\alpha(P\|\Phi)` (seed Thm 5.1.1).
+
+    Attributes
+    ----------
+    D : float
+        The bound in nats (``inf`` when every component divergence is infinite).
+    component_D : ndarray, shape (K,)
+        :math:`D_\alpha(P\|Q_k)` for each component.
+    weights : ndarray, shape (K,)
+        The mixture weights :math:`\beta_k`.
+    alpha : float
+        The order.
+    """
+
+    D: float
+    component_D: NDArray[np.float64] = field(repr=False)
+    weights: NDArray[np.float64] = field(repr=False)
+    alpha: float = 2.0
+
+    @property
+    def d(self) -> float:
+        """:math:`e^D` (``inf`` allowed)."""
+        return _exp_or_inf(self.D)
+
+
+@dataclass(frozen=True)
+class VariationalBound:
+    r"""Tightest bound of the variational family of seed Lemma A.0.1.
+
+    Attributes
+    ----------
+    D : float
+        Upper bound on :math:`D_\alpha(\Psi\|\Phi)` in nats, evaluated exactly (log space) at
+        the returned feasible ``phi``, ``psi``; it is a valid bound whatever the solver
+        accuracy.
+    phi, psi : ndarray, shape (L, K)
+        Variational parameters: ``phi.sum(1) == zeta``, ``psi.sum(0) == beta``.
+    status : str
+        cvxpy status (``"optimal"``, ...), or ``"infinite"`` when some target component has
+        infinite divergence to every behavioural component (the family is then trivial).
+    solver_D : float
+        The bound at the raw solver output (before the exact block-coordinate polish).
+    iterations : int
+        Polishing sweeps performed.
+    """
+
+    D: float
+    phi: NDArray[np.float64] = field(repr=False)
+    psi: NDArray[np.float64] = field(repr=False)
+    status: str
+    alpha: float
+    solver_D: float = math.nan
+    iterations: int = 0
+
+    @property
+    def d(self) -> float:
+        """:math:`e^D` (``inf`` allowed)."""
+        return _exp_or_inf(self.D)
+
+
+@dataclass(frozen=True)
+class QuadratureResult:
+    r"""Numerical-integration reference value of :math:`D_\alpha(P\|\Phi)`.
+
+    Attributes
+    ----------
+    D : float
+        Estimate in nats (``inf`` when the integral diverges, decided analytically).
+    error : float
+        Estimated absolute error on ``D`` (integration error plus a bound on the truncated
+        tails, propagated by :math:`\delta D \approx \delta I / (|\alpha-1| I)`).
+    method : str
+        ``"quad"`` (d = 1), ``"cubature"`` (d = 2), ``"gauss-hermite"`` (d = 3), ``"analytic"``
+        (``inf``).
+    log_integral : float
+        :math:`\log\int p^\alpha\Phi^{1-\alpha}` (for :math:`\alpha \ne 1`).
+    """
+
+    D: float
+    error: float
+    method: str
+    alpha: float
+    log_integral: float = math.nan
+
+    @property
+    def d(self) -> float:
+        """:math:`e^D` (``inf`` allowed)."""
+        return _exp_or_inf(self.D)
+
+
+@dataclass(frozen=True)
+class MonteCarloResult:
+    r"""Monte-Carlo estimate of :math:`D_\alpha(P\|\Phi)` with an asymptotic interval.
+
+    Attributes
+    ----------
+    D : float
+        Point estimate in nats (biased: see :func:`renyi_monte_carlo`).
+    ci : tuple of float
+        Asymptotic ``confidence`` interval (delta method on the log scale).
+    n : int
+        Sample size.
+    variance_finite : bool
+        Whether the summands have finite variance (else the interval is meaningless).
+    sampler : str
+        ``"target"`` (z ~ P) or ``"behaviour"`` (z ~ Phi).
+    se_log : float
+        Standard error of the log of the sample mean.
+    """
+
+    D: float
+    ci: tuple[float, float]
+    n: int
+    variance_finite: bool
+    sampler: str
+    alpha: float
+    confidence: float
+    se_log: float = math.nan
+
+    @property
+    def d(self) -> float:
+        """:math:`e^D` (``inf`` allowed)."""
+        return _exp_or_inf(self.D)
+
+
+@dataclass(frozen=True)
+class ESSEstimate:
+    r"""Effective-sample-size estimate :math:`\hat d_2 = n/\widehat{ESS}` (seed eq. (5.13)).
+
+    Attributes
+    ----------
+    D : float
+        :math:`\log\hat d_2` in nats (always :math:`\le \log n`).
+    ess : float
+        :math:`\widehat{ESS} = \|w\|_1^2/\|w\|_2^2` (seed eq. (5.14)).
+    n : int
+        Sample size.
+    consistent : bool
+        :math:`d_2(P\|\Phi) < \infty` (then :math:`\hat d_2 \to d_2` almost surely).
+    variance_finite : bool
+        :math:`E_\Phi[w^4] < \infty` (needed for a CLT at rate :math:`n^{-1/2}`).
+    """
+
+    D: float
+    ess: float
+    n: int
+    consistent: bool
+    variance_finite: bool
+
+    @property
+    def d(self) -> float:
+        """:math:`e^D`."""
+        return _exp_or_inf(self.D)
+
+
+# ----------------------------------------------------------------------------- validation
+def _as_mixture(q: Any, name: str) -> GaussianMixture:
+    if isinstance(q, GaussianMixture):
+        return q
+    if isinstance(q, Gaussian):
+        return GaussianMixture([1.0], [q])
+    raise TypeError(
+        f"{name} must be a GaussianMixture (or a Gaussian, a one-component mixture), "
+        f"got {type(q).__name__}"
+    )
+
+
+def _check_target(p: Any, name: str = "p") -> Gaussian:
+    if not isinstance(p, Gaussian):
+        raise TypeError(
+            f"{name} must be a Gaussian, got {type(p).__name__}; "
+            "for a mixture target use variational_bound"
+        )
+    return p
+
+
+def _check_dims(p_dim: int, q: GaussianMixture, pname: str, qname: str) -> None:
+    if p_dim != q.dim:
+        raise ValueError(
+            f"{pname} has dimension {p_dim} but {qname} has dimension {q.dim}; they must match"
+        )
+
+
+# ----------------------------------------------------------------------------- harmonic bound
+def _logsumexp_neg(a: NDArray[np.float64], axis: int = -1) -> NDArray[np.float64]:
+    """``-logsumexp(a, axis)`` returning ``+inf`` (no warning) where every entry is ``-inf``."""
+    m = np.max(a, axis=axis, keepdims=True)
+    empty = ~np.isfinite(m)
+    m_safe = np.where(empty, 0.0, m)
+    s = np.sum(np.exp(a - m_safe), axis=axis, keepdims=True)
+    with np.errstate(divide="ignore"):
+        out = -(m_safe + np.log(np.where(empty, 1.0, s)))
+    out = np.where(empty, np.inf, out)
+    return np.squeeze(out, axis=axis)
+
+
+def log_harmonic_mean_bound(D_components: ArrayLike, weights: ArrayLike) -> NDArray[np.float64]:
+    r"""Vectorized harmonic-mean bound :math:`-\log\sum_k \beta_k e^{-D_k}` (seed eq. (5.3)).
+
+    .. math::
+        D_\alpha(P\|\Phi) \le -\log \sum_{k} \beta_k\, e^{-D_\alpha(P\|Q_k)}
+        \quad\Longleftrightarrow\quad
+        d_\alpha(P\|\Phi) \le \Bigl(\sum_k \beta_k / d_\alpha(P\|Q_k)\Bigr)^{-1}.
+
+    Parameters
+    ----------
+    D_components : array_like, shape (..., K)
+        Component divergences :math:`D_\alpha(P\|Q_k)` in nats; ``+inf`` allowed, NaN and
+        ``-inf`` rejected.
+    weights : array_like, shape (K,) or broadcastable to (..., K)
+        Non-negative weights summing to one along the last axis (tolerance 1e-9).
+
+    Returns
+    -------
+    ndarray, shape (...)
+        The bound; ``+inf`` where every term with positive weight is infinite.
+
+    Notes
+    -----
+    Valid for every :math:`\alpha > 0` (see :func:`harmonic_mean_bound`), including the KL case
+    :math:`\alpha = 1` with :math:`D_k = \mathrm{KL}(P\|Q_k)`.
+    """
+    D = np.asarray(D_components, dtype=np.float64)
+    w = np.asarray(weights, dtype=np.float64)
+    if D.ndim == 0:
+        raise ValueError("D_components must have a last axis of length K >= 1, got a scalar")
+    if D.shape[-1] == 0:
+        raise ValueError("D_components is empty: a mixture needs at least one component")
+    if np.any(np.isnan(D)) or np.any(D == -np.inf):
+        raise ValueError("D_components contains NaN or -inf; divergences lie in [0, +inf]")
+    if w.ndim == 0 or not np.all(np.isfinite(w)) or np.any(w < 0):
+        raise ValueError(f"weights must be finite, non-negative and of length K, got {w!r}")
+    try:
+        Db, wb = np.broadcast_arrays(D, w)
+    except ValueError:
+        raise ValueError(
+            f"weights of shape {w.shape} do not broadcast against D_components of shape {D.shape}"
+        ) from None
+    sums = np.sum(w, axis=-1)
+    if np.any(np.abs(sums - 1.0) > 1e-9):
+        raise ValueError(
+            f"weights must sum to 1 along the last axis (got sums {np.unique(sums)[:4]}); "
+            "divide them by their sum"
+        )
+    with np.errstate(divide="ignore"):
+        logw = np.log(wb)
+    terms = np.where((wb > 0) & np.isfinite(Db), logw - np.where(np.isfinite(Db), Db, 0.0), -np.inf)
+    return _logsumexp_neg(terms, axis=-1)
+
+
+def harmonic_mean_bound(
+    p: Gaussian, mixture: GaussianMixture | Gaussian, alpha: float
+) -> MixtureBound:
+    r"""Harmonic-mean upper bound of seed Thm 5.1.1, eq. (5.3), computed in log space.
+
+    .. math::
+        d_\alpha(P\|\Phi) \le \frac{1}{\sum_k \beta_k / d_\alpha(P\|Q_k)},\qquad
+        D_\alpha(P\|\Phi) \le -\log\sum_k \exp\bigl(\log\beta_k - D_\alpha(P\|Q_k)\bigr).
+
+    Parameters
+    ----------
+    p : Gaussian
+        Target :math:`P`.
+    mixture : GaussianMixture or Gaussian
+        Behaviour :math:`\Phi = \sum_k \beta_k Q_k`.
+    alpha : float
+        Order :math:`\alpha > 0` (``1`` is KL).
+
+    Returns
+    -------
+    MixtureBound
+        ``D`` is ``inf`` iff every component divergence is infinite.
+
+    Notes
+    -----
+    Guarantee. The seed states it for :math:`\alpha \ge 1`. It holds for every
+    :math:`\alpha > 0`: for :math:`\alpha \in (0, 1)` the Jensen step (A.68) reverses
+    (:math:`x^\alpha` is concave), giving :math:`d^{\alpha-1} \ge \sum\phi^\alpha\beta^{1-\alpha}
+    d_k^{\alpha-1}`; the right side is concave in :math:`\phi` and its maximiser over the
+    simplex is again (A.71), with the same value :math:`(\sum_k\beta_k/d_k)^{1-\alpha}`; raising
+    to :math:`1/(\alpha-1) < 0` reverses the inequality once more, so the same bound holds. At
+    :math:`\alpha = 1` it is the Hershey-Olsen variational KL bound
+    :math:`\mathrm{KL}(P\|\Phi) \le -\log\sum_k\beta_k e^{-\mathrm{KL}(P\|Q_k)}`. Checked against
+    quadrature in ``tests/test_mixture.py`` for :math:`\alpha \in (0, 1)` too.
+
+    The bound is :math:`\infty` as soon as every :math:`D_\alpha(P\|Q_k)` is, even though
+    :math:`D_\alpha(P\|\Phi)` can be finite in d >= 2 (module docstring).
+    """
+    p = _check_target(p)
+    q = _as_mixture(mixture, "mixture")
+    _check_dims(p.dim, q, "p", "mixture")
+    a = check_alpha(alpha)
+    comp = np.array([renyi_divergence(p, qk, a) for qk in q.components], dtype=np.float64)
+    D = float(log_harmonic_mean_bound(comp, q.weights))
+    return MixtureBound(D=D, component_D=comp, weights=q.weights.copy(), alpha=a)
+
+
+def mixture_harmonic_bound(
+    target: GaussianMixture | Gaussian, behaviour: GaussianMixture | Gaussian, alpha: float
+) -> float:
+    r"""Convexity + harmonic bound for a mixture target :math:`\Psi = \sum_l\zeta_l P_l`.
+
+    .. math::
+        d_\alpha(\Psi\|\Phi)^{\alpha-1} \le \sum_l \zeta_l\, h_l^{\alpha-1},\qquad
+        h_l = \Bigl(\sum_k \beta_k/d_\alpha(P_l\|Q_k)\Bigr)^{-1}
+
+    (for :math:`\alpha>1`; reversed twice for :math:`\alpha<1`; :math:`\alpha = 1`:
+    :math:`\sum_l\zeta_l\log h_l`). It is the Lemma A.0.1 member with
+    :math:`\psi_{lk} = \zeta_l\beta_k`, :math:`\phi_{lk} = \zeta_l \phi^{(l)}_k` (A.71), hence
+    never tighter than :func:`variational_bound`. Returns the bound on :math:`D` in nats.
+    """
+    psi_mix = _as_mixture(target, "target")
+    phi_mix = _as_mixture(behaviour, "behaviour")
+    _check_dims(psi_mix.dim, phi_mix, "target", "behaviour")
+    a = check_alpha(alpha)
+    h = np.array([harmonic_mean_bound(pl, phi_mix, a).D for pl in psi_mix.components])
+    z = psi_mix.weights
+    if a == 1.0:
+        return float(np.sum(z * h))
+    pos = z > 0
+    if np.any(np.isinf(h[pos])):
+        return math.inf if a > 1 else float(special.logsumexp((a - 1) * h[pos], b=z[pos]) / (a - 1))
+    return float(special.logsumexp((a - 1.0) * h[pos], b=z[pos]) / (a - 1.0))
+
+
+# ----------------------------------------------------------------------------- variational bound
+def _bound_value(
+    D: NDArray[np.float64], a: float, log_phi: NDArray[np.float64], log_psi: NDArray[np.float64]
+) -> float:
+    """Exact Lemma A.0.1 value (nats) at (phi, psi) given in logs; -inf log means zero."""
+    active = np.isfinite(log_phi)
+    if a == 1.0:
+        if np.any(active & ~np.isfinite(log_psi)):
+            return math.inf
+        phi = np.exp(np.where(active, log_phi, 0.0)) * active
+        val = np.where(active, D + log_phi - np.where(active, log_psi, 0.0), 0.0)
+        return float(np.sum(phi * val))
+    if np.any(active & ~np.isfinite(D)) and a > 1.0:
+        return math.inf
+    if a > 1.0 and np.any(active & ~np.isfinite(log_psi)):
+        return math.inf
+    ok = active & np.isfinite(D) & np.isfinite(log_psi)
+    terms = np.where(
+        ok,
+        (a - 1.0) * np.where(ok, D, 0.0)
+        + a * np.where(ok, log_phi, 0.0)
+        + (1.0 - a) * np.where(ok, log_psi, 0.0),
+        -np.inf,
+    )
+    if not np.any(ok):
+        return math.inf
+    return float(special.logsumexp(terms[ok]) / (a - 1.0))
+
+
+def _log_normalise(
+    v: NDArray[np.float64], log_total: NDArray[np.float64], axis: int
+) -> NDArray[np.float64]:
+    m = np.max(v, axis=axis, keepdims=True)
+    m_safe = np.where(np.isfinite(m), m, 0.0)
+    s = np.sum(np.exp(v - m_safe), axis=axis, keepdims=True)
+    with np.errstate(divide="ignore"):
+        lse = m_safe + np.log(s)
+    return np.where(np.isfinite(v), v - lse + np.expand_dims(log_total, axis), -np.inf)
+
+
+def _psi_given_phi(
+    D: NDArray[np.float64],
+    a: float,
+    log_phi: NDArray[np.float64],
+    log_beta: NDArray[np.float64],
+    zeta: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    r"""Optimal :math:`\psi` for fixed :math:`\phi`: :math:`\psi_{lk} = \beta_k
+    a_{lk}^{1/\alpha}/\sum_{l'} a_{l'k}^{1/\alpha}`, :math:`a = c\,\phi^\alpha` (Lagrange).
+
+    A column that no :math:`\phi` uses gets :math:`\psi_{lk} = \zeta_l\beta_k` (any feasible
+    split; its terms vanish).
+    """
+    ok = np.isfinite(log_phi) & np.isfinite(D)
+    u = np.where(ok, (a - 1.0) / a * np.where(ok, D, 0.0) + np.where(ok, log_phi, 0.0), -np.inf)
+    out = _log_normalise(u, log_beta, axis=0)
+    empty = ~np.any(ok, axis=0)
+    if np.any(empty):
+        with np.errstate(divide="ignore"):
+            fill = np.log(zeta)[:, None] + log_beta[None, :]
+        out[:, empty] = fill[:, empty]
+    return out
+
+
+def _polish(
+    D: NDArray[np.float64],
+    a: float,
+    log_phi: NDArray[np.float64],
+    log_zeta: NDArray[np.float64],
+    log_beta: NDArray[np.float64],
+    zeta: NDArray[np.float64],
+    max_sweeps: int = 2000,
+    rtol: float = 1e-14,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
+    r"""Exact block-coordinate minimisation of the Lemma A.0.1 bound.
+
+    For fixed :math:`\phi` the optimal :math:`\psi` is :func:`_psi_given_phi`; for fixed
+    :math:`\psi` the optimal :math:`\phi_{lk} \propto \psi_{lk} e^{-D_{lk}}` over k (both by
+    Lagrange; the same formulas hold for :math:`\alpha<1`, where they maximise the concave sum,
+    and at :math:`\alpha = 1`, where they are Hershey-Olsen's updates). A sweep is accepted only
+    if it lowers the bound, so the result is never worse than the start.
+    """
+    Dfin = np.where(np.isfinite(D), D, 0.0)
+
+    def phi_of(lpsi: NDArray[np.float64]) -> NDArray[np.float64]:
+        ok = np.isfinite(lpsi) & np.isfinite(D)
+        v = np.where(ok, np.where(ok, lpsi, 0.0) - Dfin, -np.inf)
+        return _log_normalise(v, log_zeta, axis=1)
+
+    log_psi = _psi_given_phi(D, a, log_phi, log_beta, zeta)
+    best = _bound_value(D, a, log_phi, log_psi)
+    sweeps = 0
+    for _ in range(max_sweeps):
+        new_phi = phi_of(log_psi)
+        new_psi = _psi_given_phi(D, a, new_phi, log_beta, zeta)
+        val = _bound_value(D, a, new_phi, new_psi)
+        if not val < best:
+            break
+        sweeps += 1
+        improvement = best - val
+        log_phi, log_psi, best = new_phi, new_psi, val
+        if improvement <= rtol * max(1.0, abs(val)):
+            break
+    return log_phi, log_psi, sweeps
+
+
+def _cvx_solve(
+    D: NDArray[np.float64], a: float, zeta: NDArray[np.float64], beta: NDArray[np.float64]
+) -> tuple[NDArray[np.float64] | None, str]:
+    import cvxpy as cp
+
+    L, K = D.shape
+    finite = np.isfinite(D)
+    phi = cp.Variable((L, K), nonneg=True)
+    psi = cp.Variable((L, K), nonneg=True)
+    cons = [cp.sum(phi, axis=1) == zeta, cp.sum(psi, axis=0) == beta]
+    if a == 1.0:
+        obj = cp.Minimize(
+            cp.sum(cp.multiply(np.where(finite, D, 0.0), phi)) + cp.sum(cp.rel_entr(phi, psi))
+        )
+    else:
+        logc = (a - 1.0) * np.where(finite, D, 0.0)
+        ref = float(np.min(logc[finite])) if a > 1.0 else float(np.max(logc[finite]))
+        shifted = logc - ref  # >= 0 for a > 1, <= 0 for a < 1
+        # Entries whose scaled coefficient exceeds 1e8 are held at phi = 0 in the solver (a
+        # restriction: the bound stays valid); the exact polish below re-opens them.
+        usable = finite & (shifted <= math.log(1e8))
+        if np.any(~usable):
+            cons.append(cp.multiply(phi, (~usable).astype(float)) == 0)
+        idx = np.flatnonzero(usable.ravel())
+        coef = np.exp(shifted.ravel()[idx])
+        t = cp.Variable(idx.size)
+        phif = cp.reshape(phi, (L * K,), order="C")[idx]
+        psif = cp.reshape(psi, (L * K,), order="C")[idx]
+        if a > 1.0:
+            cons.append(cp.PowCone3D(t, psif, phif, 1.0 / a))  # t >= phi^a psi^(1-a)
+            obj = cp.Minimize(coef @ t)
+        else:
+            cons.append(cp.PowCone3D(phif, psif, t, a))  # t <= phi^a psi^(1-a)
+            obj = cp.Maximize(coef @ t)
+    prob = cp.Problem(obj, cons)
+    try:
+        prob.solve(solver=cp.CLARABEL)
+    except cp.error.SolverError:  # pragma: no cover - solver-dependent
+        try:
+            prob.solve(solver=cp.SCS, eps=1e-9, max_iters=200000)
+        except cp.error.SolverError:
+            return None, "solver_error"
+    if phi.value is None:
+        return None, str(prob.status)
+    return np.asarray(phi.value, dtype=np.float64), str(prob.status)
+
+
+def variational_bound(
+    target: GaussianMixture | Gaussian, behaviour: GaussianMixture | Gaussian, alpha: float
+) -> VariationalBound:
+    r"""Tightest bound of seed Lemma A.0.1 for mixture targets, as a convex program.
+
+    For :math:`\Psi = \sum_l\zeta_l P_l`, :math:`\Phi = \sum_k\beta_k Q_k` and any
+    :math:`\phi, \psi \ge 0` with :math:`\sum_k\phi_{lk} = \zeta_l`,
+    :math:`\sum_l\psi_{lk} = \beta_k`,
+
+    .. math::
+        d_\alpha(\Psi\|\Phi)^{\alpha-1} \le \sum_{l,k} c_{lk}\,\phi_{lk}^\alpha\psi_{lk}^{1-\alpha},
+        \qquad c_{lk} = d_\alpha(P_l\|Q_k)^{\alpha-1}\quad(\alpha > 1).
+
+    We minimise the right side: :math:`t \ge \phi^\alpha\psi^{1-\alpha}` is the power cone
+    :math:`t^{1/\alpha}\psi^{1-1/\alpha} \ge |\phi|` (cvxpy ``PowCone3D(t, psi, phi, 1/alpha)``).
+    :math:`c_{lk} = \infty` forces :math:`\phi_{lk} = 0`; the :math:`c_{lk}` are scaled in log
+    space by the smallest one (they can exceed 1e300).
+
+    For :math:`\alpha \in (0, 1)` Jensen reverses and so does the power :math:`1/(\alpha-1)`:
+    :math:`d_\alpha \le (\sum c\,\phi^\alpha\psi^{1-\alpha})^{1/(\alpha-1)}` and we *maximise*
+    the concave sum (``PowCone3D(phi, psi, t, alpha)``). :math:`\alpha = 1` is the limit
+    :math:`D \to \sum\phi_{lk}(\mathrm{KL}(P_l\|Q_k) + \log(\phi_{lk}/\psi_{lk}))`, the
+    Hershey-Olsen (2007) variational KL upper bound, solved with ``rel_entr``.
+
+    Parameters
+    ----------
+    target : GaussianMixture or Gaussian
+        :math:`\Psi` (a Gaussian is a one-component mixture).
+    behaviour : GaussianMixture or Gaussian
+        :math:`\Phi`.
+    alpha : float
+        Order :math:`\alpha > 0`.
+
+    Returns
+    -------
+    VariationalBound
+        ``D`` is evaluated exactly at a feasible point, so it is a rigorous upper bound on
+        :math:`D_\alpha(\Psi\|\Phi)`; the solver output is polished by exact
+        block-coordinate steps (:func:`_polish`), which can only lower it.
+
+    Notes
+    -----
+    Guarantee: ``D >= D_alpha(target || behaviour)``; for a one-component target it equals the
+    harmonic-mean bound (5.3) and ``phi`` is (A.71),
+    :math:`\phi_k = (\beta_k/d_k)/\sum_h(\beta_h/d_h)`. It is never above
+    :func:`mixture_harmonic_bound`. Erratum (typographic, ``lemma-a.0.1-indices``): the
+    seed's statement writes the constraints as :math:`\sum_k\phi_{ij} = \zeta_l`,
+    :math:`\sum_l\psi_{ij} = \beta_k` and the proof sums over :math:`i \le n, j \le m`; the
+    intended constraints are :math:`\sum_k\phi_{lk} = \zeta_l` and :math:`\sum_l\psi_{lk} =
+    \beta_k`.
+    """
+    psi_mix = _as_mixture(target, "target")
+    phi_mix = _as_mixture(behaviour, "behaviour")
+    _check_dims(psi_mix.dim, phi_mix, "target", "behaviour")
+    a = check_alpha(alpha)
+    L, K = psi_mix.n_components, phi_mix.n_components
+    D = np.array(
+        [[renyi_divergence(pl, qk, a) for qk in phi_mix.components] for pl in psi_mix.components],
+        dtype=np.float64,
+    )
+    zeta, beta = psi_mix.weights, phi_mix.weights
+    with np.errstate(divide="ignore"):
+        log_zeta, log_beta = np.log(zeta), np.log(beta)
+    # A target component with positive weight and no finite divergence: the family is trivial.
+    usable_row = np.any(np.isfinite(D) & (beta[None, :] > 0), axis=1)
+    if a > 1.0 and np.any((zeta > 0) & ~usable_row):
+        return VariationalBound(
+            D=math.inf,
+            phi=np.zeros((L, K)),
+            psi=np.outer(zeta, beta),
+            status="infinite",
+            alpha=a,
+            solver_D=math.inf,
+            iterations=0,
+        )
+    finite = np.isfinite(D) & (beta[None, :] > 0) & (zeta[:, None] > 0)
+    # (A.71) row by row: phi_lk proportional to beta_k exp(-D_lk); a feasible start.
+    start = np.where(finite, log_beta[None, :] - np.where(finite, D, 0.0), -np.inf)
+    prod = np.exp(_log_normalise(start, log_zeta, axis=1))
+    phi_val, status = _cvx_solve(D, a, zeta, beta)
+    solver_D = math.nan
+    if phi_val is None:
+        ph = prod
+    else:
+        ph = np.where(finite, np.clip(phi_val, 0.0, None), 0.0)
+        rows = ph.sum(axis=1, keepdims=True)
+        ph = np.where(
+            rows > 0, ph / np.where(rows > 0, rows, 1.0), prod / zeta[:, None].clip(1e-300)
+        )
+        ph = ph * zeta[:, None]
+        with np.errstate(divide="ignore"):
+            solver_D = _bound_value(
+                D, a, np.log(ph), _psi_given_phi(D, a, np.log(ph), log_beta, zeta)
+            )
+        # A 1e-9 admixture of the (A.71) start keeps every usable entry positive, so that the
+        # exact block-coordinate polish cannot be trapped on a face of the simplex.
+        ph = (1.0 - 1e-9) * ph + 1e-9 * prod
+    with np.errstate(divide="ignore"):
+        log_phi0 = np.log(ph)
+    log_phi, log_psi, sweeps = _polish(D, a, log_phi0, log_zeta, log_beta, zeta)
+    value = _bound_value(D, a, log_phi, log_psi)
+    if not math.isnan(solver_D) and solver_D < value:  # keep the better feasible point
+        with np.errstate(divide="ignore"):
+            log_phi = np.log(np.where(finite, np.clip(phi_val, 0.0, None), 0.0))  # type: ignore[arg-type]
+        rows_ok = np.all(np.isfinite(special.logsumexp(log_phi, axis=1)))
+        if rows_ok:
+            log_phi = _log_normalise(log_phi, log_zeta, axis=1)
+            log_psi = _psi_given_phi(D, a, log_phi, log_beta, zeta)
+            value = _bound_value(D, a, log_phi, log_psi)
+    return VariationalBound(
+        D=float(max(value, 0.0)) if np.isfinite(value) else math.inf,
+        phi=np.exp(log_phi),
+        psi=np.exp(log_psi),
+        status=status,
+        alpha=a,
+        solver_D=solver_D,
+        iterations=sweeps,
+    )
+
+
+# ----------------------------------------------------------------------------- finiteness
+def _whitened_forms(
+    p: Gaussian, q: GaussianMixture, a: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    r"""In the coordinates :math:`x = \mu_P + L_P y`, :math:`h_k(y) = a_k + b_k^\top y - \frac12
+    y^\top\tilde\Lambda_k y` with :math:`\tilde\Lambda_k = aI + (1-a)M_k`,
+    :math:`M_k = (L_k^{-1}L_P)^\top(L_k^{-1}L_P)`. Returns (Lam (K,d,d), b (K,d), a_k (K,))."""
+    d = p.dim
+    lams, bs, consts = [], [], []
+    lp0 = float(p.logpdf(p.mean))
+    for wk, qk in zip(q.weights, q.components, strict=True):
+        A = solve_triangular(qk.chol, p.chol, lower=True, check_finite=False)
+        M = A.T @ A
+        lams.append(a * np.eye(d) + (1.0 - a) * 0.5 * (M + M.T))
+        r = solve_triangular(qk.chol, p.mean - qk.mean, lower=True, check_finite=False)
+        bs.append(-(1.0 - a) * (A.T @ r))
+        with np.errstate(divide="ignore"):
+            lw = math.log(wk) if wk > 0 else -math.inf
+        consts.append(a * lp0 + (1.0 - a) * (lw + float(qk.logpdf(p.mean))))
+    return np.array(lams), np.array(bs), np.array(consts)
+
+
+def _sphere_minimax(lams: NDArray[np.float64]) -> float:
+    r""":math:`\min_{\|u\|=1}\max_k u^\top\Lambda_k u` (numerical; exact in d = 1).
+
+    Starts: a dense direction set (a 4096-point half circle in d = 2, a 20000-point Fibonacci
+    sphere in d = 3, 20000 directions from a fixed-seed generator beyond) plus every
+    eigenvector of every :math:`\Lambda_k`, then Nelder-Mead refinement of the best 8 starts.
+    The returned value is an upper estimate of the true minimum (it is attained at a point).
+    """
+    K, d, _ = lams.shape
+    if d == 1:
+        return float(np.max(lams[:, 0, 0]))
+    if d == 2:
+        th = np.linspace(0.0, math.pi, 4096, endpoint=False)
+        dirs = np.stack([np.cos(th), np.sin(th)], axis=1)
+    elif d == 3:
+        n = 20000
+        i = np.arange(n) + 0.5
+        phi = np.arccos(1.0 - 2.0 * i / n)
+        th = math.pi * (1.0 + 5.0**0.5) * i
+        dirs = np.stack([np.cos(th) * np.sin(phi), np.sin(th) * np.sin(phi), np.cos(phi)], axis=1)
+    else:
+        g = np.random.default_rng(np.random.SeedSequence(20260613))
+        dirs = g.standard_normal((20000, d))
+        dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    eig = [np.linalg.eigh(lk)[1].T for lk in lams]
+    dirs = np.concatenate([dirs] + eig, axis=0)
+
+    def g_of(u: NDArray[np.float64]) -> NDArray[np.float64]:
+        u = np.atleast_2d(u)
+        u = u / np.linalg.norm(u, axis=1, keepdims=True)
+        return np.max(np.einsum("ni,kij,nj->kn", u, lams, u), axis=0)
+
+    vals = g_of(dirs)
+    best = float(np.min(vals))
+    for j in np.argsort(vals)[:8]:
+        res = optimize.minimize(
+            lambda u: float(g_of(u)[0]) if np.linalg.norm(u) > 0 else math.inf,
+            dirs[j],
+            method="Nelder-Mead",
+            options={"xatol": 1e-12, "fatol": 1e-14, "maxiter": 4000},
+        )
+        if np.isfinite(res.fun):
+            best = min(best, float(res.fun))
+    return best
+
+
+def mixture_renyi_finite(p: Gaussian, mixture: GaussianMixture | Gaussian, alpha: float) -> bool:
+    r"""Whether :math:`\int p^\alpha\Phi^{1-\alpha} < \infty`, i.e. :math:`D_\alpha(P\|\Phi) < \infty`.
+
+    Decision procedure (proof in the module docstring):
+
+    1. :math:`\alpha \le 1`: always finite.
+    2. some :math:`D_\alpha(P\|Q_k) < \infty` (with :math:`\beta_k > 0`): finite (certified).
+    3. d = 1: infinite (certified: the widest component has the largest
+       :math:`\Lambda_k = \alpha/\sigma_P^2 - (\alpha-1)/\sigma_k^2 \le 0`).
+    4. d >= 2: the sign of :math:`m^\star = \min_{\|u\|=1}\max_k u^\top\tilde\Lambda_k u`
+       (whitened forms): finite iff :math:`m^\star > 10^{-9}\max_k\|\tilde\Lambda_k\|`. A
+       witness :math:`u` with every :math:`u^\top\tilde\Lambda_k u < 0` certifies ``False``;
+       ``True`` in this branch rests on the numerical minimax (:func:`_sphere_minimax`). The
+       boundary :math:`m^\star = 0` (a null set of parameters) is reported infinite.
+    """
+    p = _check_target(p)
+    q = _as_mixture(mixture, "mixture")
+    _check_dims(p.dim, q, "p", "mixture")
+    a = check_alpha(alpha)
+    return _mixture_order_finite(p, q, a)
+
+
+def _mixture_order_finite(p: Gaussian, q: GaussianMixture, a: float) -> bool:
+    if a <= 1.0:
+        return True
+    pos = [qk for wk, qk in zip(q.weights, q.components, strict=True) if wk > 0]
+    if any(renyi_finite(p, qk, a) for qk in pos):
+        return True
+    if p.dim == 1:
+        return False
+    sub = GaussianMixture(np.ones(len(pos)) / len(pos), pos)
+    lams, _, _ = _whitened_forms(p, sub, a)
+    m_star = _sphere_minimax(lams)
+    scale = float(np.max(np.abs(lams)))
+    return m_star > 1e-9 * scale
+
+
+# ----------------------------------------------------------------------------- quadrature
+class _Integrand:
+    """Vectorised log-integrand :math:`\\alpha\\log p + (1-\\alpha)\\log\\Phi` (or KL integrand)."""
+
+    def __init__(self, p: Gaussian, q: GaussianMixture, a: float) -> None:
+        self.p, self.q, self.a = p, q, a
+
+    def logs(self, x: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return np.asarray(self.p.logpdf(x), dtype=np.float64), np.asarray(
+            self.q.logpdf(x), dtype=np.float64
+        )
+
+    def log_f(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        lp, lq = self.logs(x)
+        return self.a * lp + (1.0 - self.a) * lq
+
+    def kl_f(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        lp, lq = self.logs(x)
+        return np.exp(lp) * (lp - lq)
+
+
+def _envelopes(
+    p: Gaussian, q: GaussianMixture, a: float
+) -> list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]]:
+    r"""Gaussian envelopes :math:`e^{h_k}` with :math:`\Lambda_k \succ 0`: (mode, cov, max h_k, log mass).
+
+    :math:`h_k = a\log p + (1-a)\log(\beta_k q_k)`; mode :math:`m_k = \Lambda_k^{-1}\eta_k`.
+    """
+    out = []
+    d = p.dim
+    eye = np.eye(d)
+    Pp = cho_solve((p.chol, True), eye)
+    for wk, qk in zip(q.weights, q.components, strict=True):
+        if wk <= 0 or (a > 1.0 and not renyi_finite(p, qk, a)):
+            continue
+        Pk = cho_solve((qk.chol, True), eye)
+        lam = a * Pp + (1.0 - a) * Pk
+        lam = 0.5 * (lam + lam.T)
+        eta = a * (Pp @ p.mean) + (1.0 - a) * (Pk @ qk.mean)
+        try:
+            cl = np.linalg.cholesky(lam)
+        except np.linalg.LinAlgError:  # pragma: no cover - guarded by renyi_finite
+            continue
+        mode = cho_solve((cl, True), eta)
+        cov = cho_solve((cl, True), eye)
+        hmax = float(a * p.logpdf(mode) + (1.0 - a) * (math.log(wk) + qk.logpdf(mode)))
+        logmass = hmax + 0.5 * d * _LOG_2PI - float(np.sum(np.log(np.diag(cl))))
+        out.append((mode, 0.5 * (cov + cov.T), hmax, logmass))
+    return out
+
+
+def _box_and_points(
+    p: Gaussian, q: GaussianMixture, a: float, f: _Integrand, T: float = 80.0
+) -> tuple[NDArray[np.float64], NDArray[np.float64], list[NDArray[np.float64]], float, float]:
+    """Integration box, per-axis breakpoints, the log-scale c and log truncation bound."""
+    d = p.dim
+    envs = _envelopes(p, q, a)
+    centres = [p.mean] + [qk.mean for qk in q.components] + [e[0] for e in envs]
+    scales = (
+        [np.sqrt(p.variances)]
+        + [np.sqrt(qk.variances) for qk in q.components]
+        + [np.sqrt(np.diag(e[1])) for e in envs]
+    )
+    cand = np.array(centres)
+    vals = f.log_f(cand)
+    j = int(np.argmax(vals))
+    res = optimize.minimize(
+        lambda x: -float(f.log_f(x[None, :])[0]),
+        cand[j],
+        method="Nelder-Mead",
+        options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 2000},
+    )
+    c = float(max(vals[j], -res.fun))
+    xstar = res.x if -res.fun >= vals[j] else cand[j]
+    log_tail = -math.inf
+    if a > 1.0 and envs:
+        lo = np.full(d, -np.inf)
+        hi = np.full(d, np.inf)
+        for mode, cov, hmax, logmass in envs:
+            s = hmax - c + T
+            half = np.sqrt(2.0 * s * np.diag(cov))
+            lo, hi = np.maximum(lo, mode - half), np.minimum(hi, mode + half)
+            log_tail = np.logaddexp(log_tail, logmass + float(stats.chi2.logsf(2.0 * s, d)))
+    elif a > 1.0:  # no single envelope: the ball bound from the sphere minimax
+        lams, bs, consts = _whitened_forms(p, q, a)
+        m = 0.5 * _sphere_minimax(lams)
+        B = float(np.max(np.linalg.norm(bs, axis=1)))
+        A = float(np.max(consts))
+        R = (B + math.sqrt(B * B + 2.0 * m * max(A - c + T, 0.0))) / m
+        half = R * np.sqrt(p.variances)
+        lo, hi = p.mean - half, p.mean + half
+        log_tail = c - T + math.log(1e6)  # heuristic allowance, documented in renyi_quadrature
+    else:
+        lo = np.full(d, np.inf)
+        hi = np.full(d, -np.inf)
+        for mode, cov, hmax, logmass in envs:
+            s = hmax - c + T + math.log(len(envs))
+            if s <= 0:
+                continue
+            half = np.sqrt(2.0 * s * np.diag(cov))
+            lo, hi = np.minimum(lo, mode - half), np.maximum(hi, mode + half)
+            log_tail = np.logaddexp(log_tail, logmass + float(stats.chi2.logsf(2.0 * s, d)))
+    pts = []
+    for i in range(d):
+        cs = [x[i] for x in centres] + [xstar[i]]
+        ss = [s[i] for s in scales]
+        cand_i = []
+        for ci, si in zip(cs, ss + [min(ss)], strict=True):
+            cand_i.extend([ci + k * si for k in (-6.0, -2.0, 0.0, 2.0, 6.0)])
+        arr = np.unique(np.array(cand_i))
+        arr = arr[(arr > lo[i]) & (arr < hi[i])]
+        if arr.size:
+            keep = np.concatenate([[True], np.diff(arr) > 1e-9 * (hi[i] - lo[i])])
+            arr = arr[keep]
+        pts.append(arr)
+    return lo, hi, pts, c, float(log_tail)
+
+
+def _kl_box(
+    p: Gaussian, q: GaussianMixture
+) -> tuple[NDArray[np.float64], NDArray[np.float64], list[NDArray[np.float64]]]:
+    d = p.dim
+    sp = np.sqrt(p.variances)
+    lo, hi = p.mean - 14.0 * sp, p.mean + 14.0 * sp
+    pts = []
+    for i in range(d):
+        cand_i = [p.mean[i] + k * sp[i] for k in (-6.0, -2.0, 0.0, 2.0, 6.0)]
+        for qk in q.components:
+            s = math.sqrt(qk.variances[i])
+            cand_i.extend([qk.mean[i] + k * s for k in (-6.0, -2.0, 0.0, 2.0, 6.0)])
+        arr = np.unique(np.array(cand_i))
+        pts.append(arr[(arr > lo[i]) & (arr < hi[i])])
+    return lo, hi, pts
+
+
+def _integrate_box(
+    fun: Any, lo: NDArray[np.float64], hi: NDArray[np.float64], pts: list[NDArray[np.float64]]
+) -> tuple[float, float]:
+    """Integrate a vectorised ``fun`` ((n, d) -> (n,)) over a box split at breakpoints."""
+    d = lo.shape[0]
+    if d == 1:
+
+        def scalar(x: float) -> float:
+            return float(fun(np.array([[x]]))[0])
+
+        val, err, *_ = integrate.quad(
+            scalar,
+            float(lo[0]),
+            float(hi[0]),
+            points=list(pts[0]) or None,
+            epsabs=0.0,
+            epsrel=1e-12,
+            limit=2000,
+            full_output=1,
+        )
+        return float(val), float(err)
+    edges = [np.concatenate([[lo[i]], pts[i], [hi[i]]]) for i in range(d)]
+
+    def vec(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return fun(x)
+
+    cells = []
+    for idx in np.ndindex(*[len(e) - 1 for e in edges]):
+        a_ = np.array([edges[i][idx[i]] for i in range(d)])
+        b_ = np.array([edges[i][idx[i] + 1] for i in range(d)])
+        cells.append((a_, b_))
+    rough = [integrate.cubature(vec, a_, b_, max_subdivisions=0) for a_, b_ in cells]
+    total0 = float(sum(abs(float(r.estimate)) for r in rough))
+    atol = 1e-13 * max(total0, 1e-300) / len(cells)
+    val = err = 0.0
+    for (a_, b_), r in zip(cells, rough, strict=True):
+        if float(r.error) <= atol:
+            val += float(r.estimate)
+            err += float(r.error)
+            continue
+        rr = integrate.cubature(vec, a_, b_, rtol=1e-11, atol=atol, max_subdivisions=4000)
+        val += float(rr.estimate)
+        err += float(rr.error)
+    return val, err
+
+
+def _gauss_hermite(
+    fun_log: Any, mean: NDArray[np.float64], cov: NDArray[np.float64], n: int
+) -> float:
+    r"""log of :math:`\int e^{\mathrm{fun\_log}(x)}dx` on an n^d Gauss-Hermite grid around N(mean, cov)."""
+    d = mean.shape[0]
+    t, w = special.roots_hermite(n)
+    L = np.linalg.cholesky(cov)
+    grids = np.meshgrid(*([t] * d), indexing="ij")
+    T = np.stack([g.ravel() for g in grids], axis=1)
+    W = np.sum(
+        np.stack(np.meshgrid(*([np.log(w)] * d), indexing="ij"), axis=0).reshape(d, -1), axis=0
+    )
+    x = mean + math.sqrt(2.0) * T @ L.T
+    log_jac = 0.5 * d * math.log(2.0) + float(np.sum(np.log(np.diag(L))))
+    vals = W + np.sum(T * T, axis=1) + fun_log(x) + log_jac
+    return float(special.logsumexp(vals))
+
+
+def renyi_quadrature(
+    p: Gaussian, mixture: GaussianMixture | Gaussian, alpha: float
+) -> QuadratureResult:
+    r"""Reference value of :math:`D_\alpha(P\|\Phi)` by numerical integration, with an error.
+
+    .. math::
+        D_\alpha(P\|\Phi) = \frac{1}{\alpha-1}\log\int p^\alpha\Phi^{1-\alpha}\,dx,\qquad
+        \mathrm{KL}(P\|\Phi) = \int p\,(\log p - \log\Phi)\,dx .
+
+    The integrand is evaluated as :math:`\exp(\alpha\log p + (1-\alpha)\log\Phi - c)` with
+    :math:`c` its maximum (found from the candidate modes by Nelder-Mead), so nothing overflows
+    for extreme scales.
+
+    * Divergence (:math:`\alpha > 1`) is decided analytically by :func:`mixture_renyi_finite`
+      and returns ``D = inf`` without integrating (module docstring: the integrand is between
+      :math:`K^{1-\alpha}\min_k e^{h_k}` and :math:`\min_k e^{h_k}`).
+    * Range: for :math:`\alpha>1`, :math:`p^\alpha\Phi^{1-\alpha} \le e^{h_k}` for every k with
+      :math:`\Lambda_k \succ 0`; outside the box around the ellipsoid
+      :math:`\{h_k \ge c - 80\}` the integrand is below :math:`e^{c-80}` and the neglected mass
+      is bounded by the Gaussian tail :math:`e^{\max h_k}|2\pi\Lambda_k^{-1}|^{1/2}
+      P(\chi^2_d > 2 s_k)`, added to ``error``. For :math:`\alpha<1`,
+      :math:`\Phi^{1-\alpha} \le \sum_k(\beta_k q_k)^{1-\alpha}` and the box is the union of
+      the component boxes. For KL the box is :math:`\mu_P \pm 14\sigma_P` per axis (neglected
+      :math:`P`-mass below :math:`10^{-43}`). When no single :math:`\Lambda_k` is positive
+      definite but the integral is finite (d >= 2 only), a ball from the sphere minimax is
+      used and the truncation allowance is heuristic.
+    * Breakpoints: every coordinate of the means of P, the :math:`Q_k`, the envelope modes and
+      the maximiser, at offsets :math:`0, \pm2, \pm6` standard deviations, so that narrow
+      components (sigma 1e-3 next to sigma 1) are never stepped over.
+    * d = 1: ``scipy.integrate.quad`` (QUADPACK qagp, rel. tol 1e-12). d = 2:
+      ``scipy.integrate.cubature`` (adaptive 21-point Gauss-Kronrod product rule) on each cell
+      of the breakpoint grid (``nquad`` was ~100x slower for the same accuracy).
+      d = 3: Gauss-Hermite tensor grids of 40^3 and 56^3 nodes around a Gaussian fitted to the
+      integrand (the widest positive-definite envelope, inflated 1.5x); ``error`` is the
+      difference of the two. Its accuracy is that of polynomial approximation of
+      :math:`f/G`: near machine precision when the components overlap (measured 1e-12 against
+      cubature for the test cases), poor for well-separated narrow components, which the
+      error estimate then shows.
+
+    Parameters
+    ----------
+    p : Gaussian
+        Target, dimension d <= 3.
+    mixture : GaussianMixture or Gaussian
+        Behaviour :math:`\Phi`.
+    alpha : float
+        Order > 0 (1 is KL).
+
+    Returns
+    -------
+    QuadratureResult
+        ``D`` and ``error`` (absolute, nats); ``error`` is first order in the relative
+        integration error.
+    """
+    p = _check_target(p)
+    q = _as_mixture(mixture, "mixture")
+    _check_dims(p.dim, q, "p", "mixture")
+    a = check_alpha(alpha)
+    d = p.dim
+    if d > 3:
+        raise ValueError(
+            f"renyi_quadrature supports d <= 3, got d = {d}; use renyi_monte_carlo or the bounds"
+        )
+    if not _mixture_order_finite(p, q, a):
+        return QuadratureResult(
+            D=math.inf, error=0.0, method="analytic", alpha=a, log_integral=math.inf
+        )
+    f = _Integrand(p, q, a)
+    if a == 1.0:
+        if d <= 2:
+            lo, hi, pts = _kl_box(p, q)
+            val, err = _integrate_box(f.kl_f, lo, hi, pts)
+            return QuadratureResult(
+                D=max(val, 0.0), error=err, method="quad" if d == 1 else "cubature", alpha=a
+            )
+        # KL: E_P[log p - log Phi] on P's own Gauss-Hermite grid.
+        vals = []
+        for n in (40, 56):
+            tt, ww = special.roots_hermite(n)
+            grids = np.meshgrid(*([tt] * d), indexing="ij")
+            T = np.stack([g.ravel() for g in grids], axis=1)
+            W = np.prod(
+                np.stack(np.meshgrid(*([ww] * d), indexing="ij"), axis=0).reshape(d, -1), axis=0
+            )
+            x = p.mean + math.sqrt(2.0) * T @ p.chol.T
+            lp, lq = f.logs(x)
+            vals.append(float(np.sum(W * (lp - lq)) / math.pi ** (d / 2)))
+        return QuadratureResult(
+            D=max(vals[1], 0.0), error=abs(vals[1] - vals[0]), method="gauss-hermite", alpha=a
+        )
+    if d <= 2:
+        lo, hi, pts, c, log_tail = _box_and_points(p, q, a, f)
+
+        def scaled(x: NDArray[np.float64]) -> NDArray[np.float64]:
+            return np.exp(np.minimum(f.log_f(x) - c, 700.0))
+
+        val, err = _integrate_box(scaled, lo, hi, pts)
+        if not val > 0:  # pragma: no cover - defensive
+            raise RuntimeError("quadrature returned a non-positive integral")
+        log_I = c + math.log(val)
+        rel = err / val + math.exp(min(log_tail - log_I, 0.0))
+        D = log_I / (a - 1.0)
+        return QuadratureResult(
+            D=max(D, 0.0),
+            error=rel / abs(a - 1.0),
+            method="quad" if d == 1 else "cubature",
+            alpha=a,
+            log_integral=log_I,
+        )
+    envs = _envelopes(p, q, a)
+    if envs:
+        if a > 1.0:
+            mode, cov = min(envs, key=lambda e: e[3])[:2]
+        else:
+            mode, cov = max(envs, key=lambda e: float(np.linalg.slogdet(e[1])[1]))[:2]
+            # widen to cover every envelope (moment match of the envelope mixture)
+            ws = np.array([e[3] for e in envs])
+            ws = np.exp(ws - ws.max())
+            ws /= ws.sum()
+            mode = sum(w_ * e[0] for w_, e in zip(ws, envs, strict=True))
+            cov = sum(
+                w_ * (e[1] + np.outer(e[0] - mode, e[0] - mode))
+                for w_, e in zip(ws, envs, strict=True)
+            )
+    else:
+        mode, cov = p.mean, p.cov
+    cov = 2.25 * 0.5 * (cov + cov.T)
+    l1 = _gauss_hermite(f.log_f, mode, cov, 40)
+    l2 = _gauss_hermite(f.log_f, mode, cov, 56)
+    D = l2 / (a - 1.0)
+    return QuadratureResult(
+        D=max(D, 0.0),
+        error=abs(math.expm1(l2 - l1)) / abs(a - 1.0),
+        method="gauss-hermite",
+        alpha=a,
+        log_integral=l2,
+    )
+
+
+# ----------------------------------------------------------------------------- Monte Carlo
+def renyi_monte_carlo(
+    p: Gaussian,
+    mixture: GaussianMixture | Gaussian,
+    alpha: float,
+    n: int,
+    rng: np.random.Generator,
+    confidence: float = 0.95,
+) -> MonteCarloResult:
+    r"""Monte-Carlo estimate of :math:`D_\alpha(P\|\Phi)` with an asymptotic confidence interval.
+
+    Sampler (chosen for the weakest finite-variance condition):
+
+    * :math:`\alpha > 1/2`: :math:`z_i \sim P`, :math:`Y_i = (p/\Phi)^{\alpha-1}(z_i)`,
+      :math:`E Y = \int p^\alpha\Phi^{1-\alpha}`. :math:`\mathrm{Var}\,Y < \infty` iff
+      :math:`\int p^{2\alpha-1}\Phi^{2-2\alpha} < \infty`, the same integral at order
+      :math:`2\alpha - 1`: always for :math:`\alpha \le 1`, and for :math:`\alpha > 1` a weaker
+      requirement than sampling from :math:`\Phi` (order :math:`2\alpha`, larger, since
+      :math:`D_\alpha` is non-decreasing in :math:`\alpha`). For Gaussians with one component it
+      reads :math:`(2\alpha-1)\Sigma_Q + (2-2\alpha)\Sigma_P \succ 0`.
+    * :math:`\alpha \le 1/2`: :math:`z_i \sim \Phi`, :math:`Y_i = (p/\Phi)^\alpha(z_i)`; the
+      variance is the order-:math:`2\alpha \le 1` integral, always finite.
+    * :math:`\alpha = 1`: :math:`z_i \sim P`, the plain mean of :math:`\log p - \log\Phi`
+      (finite variance for Gaussians).
+
+    Estimate :math:`\hat D = \log(\frac1n\sum_i Y_i)/(\alpha-1)` by ``logsumexp``. Interval:
+    delta method on the log scale, :math:`\log\bar Y \pm z_{(1+\gamma)/2}\,
+    \hat s/(\bar Y\sqrt n)`, mapped through the monotone map :math:`x \mapsto x/(\alpha-1)`
+    (end points swapped for :math:`\alpha < 1`).
+
+    Bias: :math:`E\log\bar Y \le \log EY` (Jensen), about :math:`-\mathrm{Var}(Y)/(2n(EY)^2)`,
+    so :math:`\hat D` is biased low for :math:`\alpha > 1` and high for :math:`\alpha < 1`.
+    The interval is asymptotic; when ``variance_finite`` is False (heavy-tailed :math:`Y`) the
+    CLT fails, :math:`\hat s` is unstable and the interval typically undercovers badly; it is
+    still returned, flagged. If the order-:math:`\alpha` integral itself diverges,
+    :math:`D = \infty` is returned (decided analytically) with ``ci = (inf, inf)``.
+
+    Parameters
+    ----------
+    p : Gaussian
+    mixture : GaussianMixture or Gaussian
+    alpha : float
+        Order > 0.
+    n : int
+        Number of samples, >= 2.
+    rng : numpy.random.Generator
+        Source of randomness (same seed, same result).
+    confidence : float
+        Level in (0, 1).
+
+    Returns
+    -------
+    MonteCarloResult
+    """
+    p = _check_target(p)
+    q = _as_mixture(mixture, "mixture")
+    _check_dims(p.dim, q, "p", "mixture")
+    a = check_alpha(alpha)
+    n = check_positive_int(n, "n", minimum=2)
+    rng = check_generator(rng)
+    conf = check_probability(confidence, "confidence")
+    zq = float(stats.norm.ppf(0.5 * (1.0 + conf)))
+    if not _mixture_order_finite(p, q, a):
+        return MonteCarloResult(
+            D=math.inf,
+            ci=(math.inf, math.inf),
+            n=n,
+            variance_finite=False,
+            sampler="target",
+            alpha=a,
+            confidence=conf,
+        )
+    if a > 0.5:
+        z = p.sample(n, rng)
+        sampler = "target"
+    else:
+        z = q.sample(n, rng)
+        sampler = "behaviour"
+    lw = np.asarray(p.logpdf(z), dtype=np.float64) - np.asarray(q.logpdf(z), dtype=np.float64)
+    if a == 1.0:
+        D = float(np.mean(lw))
+        se = float(np.std(lw, ddof=1)) / math.sqrt(n)
+        return MonteCarloResult(
+            D=D,
+            ci=(D - zq * se, D + zq * se),
+            n=n,
+            variance_finite=True,
+            sampler=sampler,
+            alpha=a,
+            confidence=conf,
+            se_log=se,
+        )
+    s = (a - 1.0) * lw if sampler == "target" else a * lw
+    log_mean = float(special.logsumexp(s)) - math.log(n)
+    rel = np.exp(s - log_mean)  # Y_i / Ybar, mean exactly 1
+    se_log = float(np.std(rel, ddof=1)) / math.sqrt(n)
+    lo, hi = (log_mean - zq * se_log) / (a - 1.0), (log_mean + zq * se_log) / (a - 1.0)
+    var_finite = True if a <= 1.0 else _mixture_order_finite(p, q, 2.0 * a - 1.0)
+    return MonteCarloResult(
+        D=log_mean / (a - 1.0),
+        ci=(min(lo, hi), max(lo, hi)),
+        n=n,
+        variance_finite=var_finite,
+        sampler=sampler,
+        alpha=a,
+        confidence=conf,
+        se_log=se_log,
+    )
+
+
+def ess_divergence_estimate(
+    p: Gaussian, mixture: GaussianMixture | Gaussian, n: int, rng: np.random.Generator
+) -> ESSEstimate:
+    r"""Seed eqs. (5.13)-(5.14): :math:`\hat d_2 = n/\widehat{ESS}`, :math:`\widehat{ESS} =
+    \|w\|_1^2/\|w\|_2^2`, :math:`w = p/\Phi` at :math:`z_i \sim \Phi`.
+
+    .. math::
+        \hat d_2 = \frac{n\sum_i w_i^2}{(\sum_i w_i)^2}
+        = \frac{\frac1n\sum w_i^2}{(\frac1n\sum w_i)^2} \xrightarrow{a.s.} E_\Phi[w^2]
+        = d_2(P\|\Phi)\quad\text{if } d_2 < \infty .
+
+    Caveats (the seed's own: "very rough due to its high (possibly infinite) variance, and
+    turned out to be useless", Sec. 5.5). Structural: :math:`\hat d_2 \le n` always
+    (:math:`\|w\|_2 \le \|w\|_1`), so it can never report a divergence larger than the sample
+    size. Measured (``tests/test_mixture.py::test_ess_estimate_is_unreliable``):
+    :math:`P = \mathcal N(3, 1)`, :math:`\Phi = \mathcal N(0, 1)`, true
+    :math:`d_2 = e^9 \approx 8103`; with n = 1000 over 200 seeds the median estimate is about
+    :math:`40`, i.e. it underestimates by two orders of magnitude, and even at n = 10^5 the
+    median stays far below the truth, because :math:`E_\Phi[w^4] = e^{36}` makes the ratio
+    converge extremely slowly. ``variance_finite`` flags :math:`E_\Phi w^4 < \infty`.
+
+    Parameters
+    ----------
+    p : Gaussian
+    mixture : GaussianMixture or Gaussian
+    n : int
+        Sample size >= 2 (the seed's t).
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    ESSEstimate
+    """
+    p = _check_target(p)
+    q = _as_mixture(mixture, "mixture")
+    _check_dims(p.dim, q, "p", "mixture")
+    n = check_positive_int(n, "n", minimum=2)
+    rng = check_generator(rng)
+    z = q.sample(n, rng)
+    lw = np.asarray(p.logpdf(z), dtype=np.float64) - np.asarray(q.logpdf(z), dtype=np.float64)
+    log_ess = 2.0 * float(special.logsumexp(lw)) - float(special.logsumexp(2.0 * lw))
+    return ESSEstimate(
+        D=math.log(n) - log_ess,
+        ess=math.exp(log_ess),
+        n=n,
+        consistent=_mixture_order_finite(p, q, 2.0),
+        variance_finite=_mixture_order_finite(p, q, 4.0),
+    )
