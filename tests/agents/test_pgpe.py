@@ -1,0 +1,160 @@
+"""Tests of PGPE (seed Algorithm 2.4): gradient, baseline, Fisher, convergence."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mis_theory.agents.base import run_agent
+from mis_theory.agents.pgpe import (
+    PGPE,
+    SEED_LEARNING_RATES,
+    optimal_baseline,
+    pgpe_gradient,
+    search_learning_rate,
+)
+
+THETA_STAR = np.array([0.6, -0.3])
+SCALE = 8.0
+
+
+def quadratic_payoff(theta, rng):
+    """Concave payoff 1 - ||theta - theta*||^2 / 8 plus N(0, 0.05^2) noise."""
+    th = np.asarray(theta, dtype=float)
+    return float(1.0 - np.sum((th - THETA_STAR) ** 2) / SCALE + 0.05 * rng.standard_normal())
+
+
+def test_gradient_unbiased_against_closed_form():
+    r"""E[grad_hat] = grad J(mu) = -2 (mu - theta*) / 8 for the quadratic payoff.
+
+    Vanilla estimator, no baseline (exactly unbiased).  2000 batches of N = 20; tolerance
+    5 standard errors per coordinate (false alarm < 1.2e-6 for the two coordinates);
+    detects a bias of 5 standard errors (about 0.02 here).
+    """
+    rng = np.random.default_rng(0)
+    mu, sd = np.array([0.0, 0.5]), np.array([0.3, 0.2])
+    grads = []
+    for _ in range(2000):
+        th = mu + sd * rng.standard_normal((20, 2))
+        r = np.array([quadratic_payoff(t, rng) for t in th])
+        grads.append(pgpe_gradient(th, r, mu, sd, baseline="none", natural=False))
+    grads = np.array(grads)
+    se = grads.std(axis=0, ddof=1) / np.sqrt(len(grads))
+    true = -2.0 * (mu - THETA_STAR) / SCALE
+    assert np.all(np.abs(grads.mean(axis=0) - true) < 5 * se)
+
+
+def test_fisher_information_is_diagonal_closed_form():
+    """Monte Carlo E[g g^T] of the scores in (mu, log sigma) equals diag(1/sigma^2, 2).
+
+    2e5 draws; each entry compared within 6 standard errors (false alarm < 1e-7 per entry).
+    """
+    rng = np.random.default_rng(1)
+    mu, sd = np.array([1.0, -2.0]), np.array([0.5, 3.0])
+    th = mu + sd * rng.standard_normal((200_000, 2))
+    z = (th - mu) / sd
+    g = np.concatenate([z / sd, z * z - 1.0], axis=1)
+    outer = g[:, :, None] * g[:, None, :]
+    fisher = outer.mean(axis=0)
+    se = outer.std(axis=0, ddof=1) / np.sqrt(len(g))
+    expected = np.diag(np.concatenate([1.0 / sd**2, [2.0, 2.0]]))
+    assert np.all(np.abs(fisher - expected) <= 6 * se + 1e-12)
+
+
+def test_optimal_baseline_reduces_variance():
+    """The Zhao et al. baseline gives a smaller total variance than b = 0 on positive payoffs."""
+    rng = np.random.default_rng(2)
+    mu, sd = np.array([0.0, 0.0]), np.array([0.2, 0.2])
+    est = {"none": [], "optimal": []}
+    for _ in range(1000):
+        th = mu + sd * rng.standard_normal((20, 2))
+        r = np.array([quadratic_payoff(t, rng) for t in th])
+        for b in est:
+            est[b].append(pgpe_gradient(th, r, mu, sd, baseline=b, natural=False))
+    tr = {b: np.var(np.array(v), axis=0).sum() for b, v in est.items()}
+    assert tr["optimal"] < 0.2 * tr["none"]
+
+
+def test_optimal_baseline_formula_by_brute_force():
+    """b* minimises sum_i ||g_i||^2 (R_i - b)^2 (the trace criterion): check by a fine grid."""
+    rng = np.random.default_rng(3)
+    g = rng.normal(size=(30, 3))
+    r = rng.uniform(size=30)
+    grid = np.linspace(-1, 2, 30001)
+    crit = ((np.sum(g * g, axis=1)[None, :]) * (r[None, :] - grid[:, None]) ** 2).sum(axis=1)
+    assert optimal_baseline(g, r) == pytest.approx(grid[np.argmin(crit)], abs=2e-4)
+    bj = optimal_baseline(g, r, componentwise=True)
+    for j in range(3):
+        cj = ((g[:, j] ** 2)[None, :] * (r[None, :] - grid[:, None]) ** 2).sum(axis=1)
+        assert bj[j] == pytest.approx(grid[np.argmin(cj)], abs=2e-4)
+
+
+@pytest.mark.parametrize("natural", [True, False])
+def test_pgpe_climbs_concave_quadratic(natural):
+    """From mu_0 = 0, PGPE reaches theta* within 0.1 after 3000 episodes (N = 10)."""
+    agent = PGPE(
+        [0.0, 0.0],
+        [0.2, 0.2],
+        learning_rate=1.0 if natural else 0.05,
+        batch_size=10,
+        natural=natural,
+    )
+    run_agent(agent, quadratic_payoff, 3000, np.random.default_rng(4))
+    assert np.linalg.norm(agent.mean - THETA_STAR) < 0.1
+    # the curve of means moves monotonically closer on average
+    hist = agent.mean_history
+    d = np.linalg.norm(hist - THETA_STAR, axis=1)
+    assert d[-50:].mean() < 0.25 * d[0]
+
+
+def test_pgpe_learns_std_down_near_optimum():
+    agent = PGPE(THETA_STAR.copy(), [0.5, 0.5], learning_rate=0.5, batch_size=20, learn_std=True)
+    run_agent(agent, quadratic_payoff, 4000, np.random.default_rng(5))
+    assert np.all(agent.std < 0.25)
+    assert np.linalg.norm(agent.mean - THETA_STAR) < 0.15
+
+
+def test_bounds_projection_and_tokens():
+    agent = PGPE(
+        [0.0, 0.0], 0.1, learning_rate=3.0, batch_size=2, bounds=[[-0.1, 0.1], [-0.1, 0.1]]
+    )
+    res = run_agent(agent, quadratic_payoff, 200, np.random.default_rng(6))
+    assert np.all(np.abs(agent.mean_history) <= 0.1 + 1e-15)
+    # the token advances once per batch of 2 episodes
+    np.testing.assert_array_equal(res.arms, np.repeat(np.arange(100), 2))
+    assert res.extras["means"].shape == (200, 2)
+    with pytest.raises(ValueError, match="stale"):
+        agent.update(0, np.zeros(2), 0.5)
+
+
+def test_reproducible_by_seed():
+    def run(seed):
+        agent = PGPE([0.0, 0.0], [0.2, 0.2], learning_rate=1.0, batch_size=5)
+        return run_agent(agent, quadratic_payoff, 300, np.random.default_rng(seed)).payoffs
+
+    np.testing.assert_array_equal(run(7), run(7))
+    assert not np.array_equal(run(7), run(8))
+
+
+def test_search_learning_rate_prefers_useful_rate():
+    best, scores = search_learning_rate(
+        lambda lr: PGPE([0.0, 0.0], [0.2, 0.2], learning_rate=lr, batch_size=10),
+        quadratic_payoff,
+        600,
+        rates=(1.0, 0.001),
+        runs=2,
+        seed=0,
+    )
+    assert best == 1.0 and scores[1.0] > scores[0.001]
+    assert SEED_LEARNING_RATES == (3.0, 2.0, 1.0, 0.1, 0.01, 0.001)
+
+
+def test_validation():
+    with pytest.raises(ValueError, match="learning_rate"):
+        PGPE([0.0], 1.0, learning_rate=0.0)
+    with pytest.raises(ValueError, match="baseline"):
+        PGPE([0.0], 1.0, learning_rate=1.0, baseline="bogus")
+    with pytest.raises(ValueError, match="std"):
+        PGPE([0.0], -1.0, learning_rate=1.0)
+    with pytest.raises(ValueError, match="bounds"):
+        PGPE([0.0], 1.0, learning_rate=1.0, bounds=[[1.0, 0.0]])
