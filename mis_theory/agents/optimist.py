@@ -624,6 +624,13 @@ class Optimist2(Agent):
         """Scaled densities ``p_x(z_k) e^{-c_k}`` of the current grid, shape ``(t, K_t)``."""
         return self._state.dens[: self.t, : self._n_grid].copy()
 
+    def log_density_columns(self) -> np.ndarray:
+        """``log p_x(z_k)`` of the current grid at every past sample, shape ``(t, K_t)``."""
+        t = self.t
+        s = self._state
+        with np.errstate(divide="ignore"):
+            return np.log(s.dens[:t, : self._n_grid]) + s.scale[:t, None]
+
     def mixture_density(self) -> np.ndarray:
         """Log of :math:`\\Phi_t(z_k)` at every past sample ``k < t``."""
         t = self.t

@@ -1,0 +1,228 @@
+"""OPTIMIST (seed Algorithm 4.1): cached/incremental kernel vs a slow reference, behaviour."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mis_theory.agents import Optimist, run_agent
+from mis_theory.agents._kernels import tbh_index_parallel, tbh_index_serial
+from mis_theory.agents.optimist import diagonal_batch
+from mis_theory.bounds import (
+    C_DEV_LOWER,
+    C_DEV_UPPER,
+    exploration_bonus,
+    log_inv_delta_discrete,
+)
+from mis_theory.estimators import (
+    adaptive_threshold,
+    log_mixture_density,
+    truncated_balance_heuristic,
+)
+from mis_theory.mixture import log_harmonic_mean_bound
+from mis_theory.renyi import renyi_divergence_matrix
+
+
+def reference_indices(arms, thetas, arm_hist, payoffs, *, eps, delta, f_inf):
+    """Slow pure-numpy OPTIMIST index built only from the library's formulas.
+
+    Recomputes everything from scratch: log-densities of all arms at all samples, the
+    balance-heuristic mixture with the play counts, the harmonic-mean bound over the exact
+    pairwise divergences, the threshold ``M_t`` (via ``adaptive_threshold`` with
+    ``delta_t = exp(-log_inv_delta)``) and the bonus.
+    """
+    t = len(arm_hist)
+    K = arms.n
+    log_p = arms.logpdf(thetas)  # (K, t)
+    counts = np.bincount(arm_hist, minlength=K)
+    played = counts > 0
+    D = renyi_divergence_matrix(arms, arms, 1.0 + eps)
+    log_d = log_harmonic_mean_bound(D[:, played], counts[played] / t)
+    d = np.exp(log_d)
+    L = log_inv_delta_discrete(t, K, delta)
+    M = adaptive_threshold(t, d, eps, math.exp(-L))
+    mu = truncated_balance_heuristic(log_p, log_p[played], counts[played], payoffs, M)
+    return mu + exploration_bonus(d, t, L, eps, f_inf), mu, M, log_d
+
+
+def _payoff(theta, rng):
+    # a bounded, non-negative, noisy payoff in [0, 2]
+    return float(2.0 * np.exp(-np.sum((theta - 0.3) ** 2)) * rng.uniform(0.5, 1.0))
+
+
+@pytest.mark.parametrize(
+    ("means", "stds", "eps"),
+    [
+        (np.linspace(-1.0, 1.0, 7)[:, None], np.full((7, 1), 0.3), 1.0),
+        # learnable-std style arms (different variances, ratio < sqrt(alpha/(alpha-1)))
+        (
+            np.repeat(np.linspace(-1.0, 1.0, 4), 2)[:, None],
+            np.tile([0.3, 0.36], 4)[:, None],
+            0.5,
+        ),
+        # two-dimensional arms
+        (
+            np.array([[x, y] for x in (-0.5, 0.0, 0.5) for y in (-0.5, 0.5)]),
+            np.full((6, 2), 0.4),
+            1.0,
+        ),
+    ],
+)
+def test_index_equals_reference_at_every_step(means, stds, eps):
+    """The fused/incremental index equals the slow reference to 1e-12 at every step."""
+    arms = diagonal_batch(means, stds**2)
+    f_inf, delta = 2.0, 0.2
+    agent = Optimist(arms, f_inf=f_inf, delta=delta, eps=eps, horizon=8)  # forces regrowth
+    rng = np.random.default_rng(12)
+    thetas, hist, pays = [], [], []
+    truncated = 0
+    for step in range(45):
+        if step:
+            ref, mu_ref, M_ref, log_d_ref = reference_indices(
+                arms,
+                np.array(thetas),
+                np.array(hist),
+                np.array(pays),
+                eps=eps,
+                delta=delta,
+                f_inf=f_inf,
+            )
+            idx = agent.indices()
+            np.testing.assert_allclose(idx, ref, rtol=1e-12, atol=0)
+            np.testing.assert_allclose(agent.estimates(), mu_ref, rtol=1e-12, atol=1e-300)
+            np.testing.assert_allclose(agent.log_renyi_bounds(), log_d_ref, rtol=1e-12, atol=1e-14)
+            # incremental mixture equals the recomputed one
+            log_p = arms.logpdf(np.array(thetas))
+            np.testing.assert_allclose(
+                agent.mixture_density(),
+                log_mixture_density(log_p, np.bincount(hist, minlength=arms.n)),
+                rtol=0,
+                atol=1e-12,
+            )
+            w = np.exp(log_p - agent.mixture_density()[None, :])
+            truncated += int(np.sum(w > M_ref[:, None]))
+            assert agent.select() == int(np.argmax(ref))
+        arm = agent.select()
+        theta = arms.sample_member(arm, rng)
+        pay = _payoff(theta, rng)
+        agent.update(arm, theta, pay)
+        thetas.append(theta)
+        hist.append(arm)
+        pays.append(pay)
+    # the threshold is active somewhere: truncation really happens (the public
+    # re-implementation never truncated)
+    assert truncated > 0
+
+
+def test_parallel_kernel_bitwise_equals_serial():
+    rng = np.random.default_rng(3)
+    T, K = 300, 70
+    dens = rng.random((T, K))
+    phi = rng.random(T) * K + 1.0
+    f = rng.random(T)
+    f[::7] = 0.0
+    m = rng.uniform(0.5, 3.0, K)
+    m[::5] = np.inf
+    for t in (1, 17, T):
+        a = tbh_index_serial(dens, phi, f, m, t)
+        b = tbh_index_parallel(dens, phi, f, m, t)
+        assert np.array_equal(a, b)
+        # and both equal a direct numpy evaluation of (1/t) sum min(M, w) f
+        w = dens[:t] * (t / phi[:t])[:, None]
+        ref = np.mean(np.minimum(w, m[None, :]) * f[:t, None], axis=0)
+        np.testing.assert_allclose(a, ref, rtol=1e-13)
+
+
+def test_bonus_constant_and_initial_arm():
+    """The bonus uses c^+ = sqrt(2) + 4/3 (seed (4.9)); x_0 defaults to the middle arm."""
+    assert C_DEV_LOWER == pytest.approx(math.sqrt(2) + 4 / 3, abs=1e-15)
+    assert C_DEV_UPPER == pytest.approx(math.sqrt(2) + 1 / 3, abs=1e-15)
+    arms = diagonal_batch(np.linspace(-1, 1, 9)[:, None], np.full((9, 1), 0.2))
+    agent = Optimist(arms, f_inf=1.0)
+    assert agent.select() == 4
+    assert Optimist(arms, f_inf=1.0, initial_arm=0).select() == 0
+    agent.update(4, np.array([0.0]), 0.5)
+    _, bonus = agent.thresholds_and_bonuses()
+    # one sample from arm 4: d(p_4 || Phi_1) <= 1 / exp(-D(p_4||p_4)) = 1
+    L = log_inv_delta_discrete(1, 9, 0.2)
+    assert bonus[4] == pytest.approx(1.0 * (math.sqrt(2) + 4 / 3) * math.sqrt(L), rel=1e-13)
+
+
+def _two_arm_problem():
+    # arms N(0, 0.5^2) and N(2, 0.5^2); payoff 1{theta > 1}: mu = (1 - Phi(2), Phi(2))
+    arms = diagonal_batch(np.array([[0.0], [2.0]]), np.full((2, 1), 0.25))
+    from scipy.stats import norm
+
+    mus = np.array([norm.sf(2.0), norm.cdf(2.0)])
+    return arms, mus, lambda theta, rng: float(theta[0] > 1.0)
+
+
+def test_plays_better_arm_within_regret_bound():
+    r"""Two arms, gap 0.954: the bad arm's pulls obey the Thm 4.4.1 event.
+
+    On the event (A.14) of the proof of seed Thm 4.4.1 (probability >= 1 - delta, here
+    delta = 1e-3, so the false-alarm probability of this test is <= 1e-3 if the theorem holds;
+    its proof has the adaptive-sampling gap noted in the errata), a pull of arm x at time t
+    needs Delta <= (c^+ + c^-) (d L_t / t)^{1/2} with d <= t / n_x (harmonic bound with the
+    arm's own component), i.e. n_x <= (c^+ + c^-)^2 L_T / Delta^2.  Smallest violation
+    detected: any policy that plays the bad arm more than that (about 27% of T = 2000; uniform
+    play gives 50%).
+    """
+    arms, mus, pay = _two_arm_problem()
+    gap = mus[1] - mus[0]
+    T, delta = 2000, 1e-3
+    L_T = log_inv_delta_discrete(T, 2, delta)
+    bound = (C_DEV_LOWER + C_DEV_UPPER) ** 2 * L_T / gap**2 + 1
+    for seed in range(3):
+        agent = Optimist(arms, f_inf=1.0, delta=delta, initial_arm=0, horizon=T)
+        res = run_agent(agent, pay, T, np.random.default_rng(seed))
+        n_bad = int(np.sum(res.arms == 0))
+        assert n_bad <= bound
+        assert np.mean(res.arms[-500:] == 1) > 0.9
+
+
+def test_deterministic_by_seed():
+    arms, _, pay = _two_arm_problem()
+    runs = [
+        run_agent(Optimist(arms, f_inf=1.0), pay, 200, np.random.default_rng(5)) for _ in range(2)
+    ]
+    assert np.array_equal(runs[0].arms, runs[1].arms)
+    assert np.array_equal(runs[0].thetas, runs[1].thetas)
+    other = run_agent(Optimist(arms, f_inf=1.0), pay, 200, np.random.default_rng(6))
+    assert not np.array_equal(runs[0].thetas, other.thetas)
+
+
+def test_infinite_divergence_arms_get_infinite_index_without_nan():
+    """An arm whose std is too large w.r.t. every played arm has d = inf: index inf, no NaN."""
+    # sigma ratio 2 > sqrt(2): D_2(p_1 || p_0) = inf
+    arms = diagonal_batch(np.array([[0.0], [0.0]]), np.array([[0.25], [1.0]]))
+    D = renyi_divergence_matrix(arms, arms, 2.0)
+    assert np.isinf(D[1, 0]) and np.isfinite(D[0, 1])
+    agent = Optimist(arms, f_inf=1.0, initial_arm=0)
+    agent.update(0, np.array([0.1]), 0.3)
+    idx = agent.indices()
+    assert np.isinf(idx[1]) and np.isfinite(idx[0]) and not np.isnan(idx).any()
+    assert agent.select() == 1
+
+
+def test_validation():
+    arms = diagonal_batch(np.linspace(-1, 1, 3)[:, None], np.full((3, 1), 0.1))
+    with pytest.raises(ValueError, match="eps"):
+        Optimist(arms, f_inf=1.0, eps=1.5)
+    with pytest.raises(ValueError, match="f_inf"):
+        Optimist(arms, f_inf=0.0)
+    with pytest.raises(ValueError, match="delta"):
+        Optimist(arms, f_inf=1.0, delta=1.0)
+    with pytest.raises(TypeError, match="GaussianBatch"):
+        Optimist(np.zeros((3, 1)), f_inf=1.0)
+    agent = Optimist(arms, f_inf=1.0)
+    with pytest.raises(ValueError, match="payoff"):
+        agent.update(0, np.array([0.0]), 1.5)
+    with pytest.raises(ValueError, match="payoff"):
+        agent.update(0, np.array([0.0]), -0.1)
+    with pytest.raises(ValueError, match="arm"):
+        agent.update(3, np.array([0.0]), 0.5)
+    with pytest.raises(ValueError, match="theta"):
+        agent.update(0, np.array([0.0, 1.0]), 0.5)

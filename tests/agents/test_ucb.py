@@ -1,0 +1,77 @@
+"""UCB1 (Auer et al. 2002; seed eq. (3.6))."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mis_theory.agents import UCB1, run_agent
+from mis_theory.agents.optimist import diagonal_batch
+
+
+def _bernoulli_run(probs, T, seed):
+    agent = UCB1(n_arms=len(probs))
+    rng = np.random.default_rng(seed)
+    for _ in range(T):
+        a = agent.select()
+        agent.update(a, None, float(rng.random() < probs[a]))
+    return agent
+
+
+def test_plays_each_arm_once_then_index():
+    agent = UCB1(n_arms=4)
+    order = []
+    for p in (0.1, 0.9, 0.5, 0.3):
+        a = agent.select()
+        order.append(a)
+        agent.update(a, None, p)
+    assert order == [0, 1, 2, 3]
+    # seed (3.6): mean + sqrt(2 log t / T_i), t = 4 pulls, one each
+    np.testing.assert_allclose(
+        agent.indices(), np.array([0.1, 0.9, 0.5, 0.3]) + math.sqrt(2 * math.log(4)), rtol=1e-15
+    )
+    assert agent.select() == 1
+
+
+def test_auer_bound_on_bad_arm_pulls():
+    r"""E[T_bad(n)] <= 8 log n / gap^2 + 1 + pi^2/3 (Auer et al. 2002, Theorem 1).
+
+    Bernoulli(0.9) vs Bernoulli(0.4), n = 4000, 30 seeds.  One-sided test of the mean with a
+    normal approximation: reject if mean > bound + 3.09 s / sqrt(30) (false-alarm probability
+    about 1e-3 when E[T_bad] equals the bound).  Smallest violation detected with power ~0.5:
+    E[T_bad] = bound + 3.09 s / sqrt(30) (a few pulls, since s is about 10 here).
+    Also a sanity floor: UCB1 does explore (T_bad >= 1 always, and on average well above 1).
+    """
+    probs, T = (0.9, 0.4), 4000
+    gap = probs[0] - probs[1]
+    bound = 8 * math.log(T) / gap**2 + 1 + math.pi**2 / 3
+    pulls = np.array([np.sum(_bernoulli_run(probs, T, s).history == 1) for s in range(30)])
+    assert pulls.mean() <= bound + 3.09 * pulls.std(ddof=1) / math.sqrt(len(pulls))
+    assert pulls.min() >= 1 and pulls.mean() > 10
+
+
+def test_payoff_range_validated():
+    agent = UCB1(n_arms=2)
+    with pytest.raises(ValueError, match=r"\[0, 1\]"):
+        agent.update(0, None, 1.2)
+    with pytest.raises(ValueError, match=r"\[0, 1\]"):
+        agent.update(0, None, -0.01)
+    with pytest.raises(ValueError, match="n_arms"):
+        UCB1()
+
+
+def test_run_agent_with_hyperpolicy_arms_is_deterministic():
+    arms = diagonal_batch(np.array([[0.0], [2.0]]), np.full((2, 1), 0.25))
+
+    def pay(theta, rng):
+        return float(theta[0] > 1.0)
+
+    a = run_agent(UCB1(arms), pay, 300, np.random.default_rng(1))
+    b = run_agent(UCB1(arms), pay, 300, np.random.default_rng(1))
+    assert np.array_equal(a.arms, b.arms) and np.array_equal(a.thetas, b.thetas)
+    assert a.thetas.shape == (300, 1) and a.extras["means"].shape == (300, 1)
+    np.testing.assert_array_equal(a.extras["means"][:, 0], np.where(a.arms == 1, 2.0, 0.0))
+    np.testing.assert_array_equal(a.extras["stds"], 0.5)
+    assert np.mean(a.arms == 1) > 0.8
