@@ -1,0 +1,195 @@
+"""``mis-theory lqg``: the LQG bandit experiments of seed Section 5.2 (Figs 5.1-5.4).
+
+Example::
+
+    mis-theory lqg --agents optimist,ucb1,gpucb --arms 100 --sigma 0.15 --horizon 5000 \\
+        --runs 30 --seed 0 --out runs/lqg --jobs 2
+
+writes ``DIR/results.json``, ``DIR/regret.csv``, the PNG figures and one checkpoint per
+finished run under ``DIR/checkpoints`` (re-running the same command resumes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from typing import Any
+
+from mis_theory.cli.common import CLIError, emit_json
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers: Any) -> argparse.ArgumentParser:
+    """Add the ``lqg`` sub-command."""
+    p = subparsers.add_parser(
+        "lqg",
+        help="LQG bandit experiment of seed Sec. 5.2 (OPTIMIST vs UCB1 vs GP-UCB)",
+        description=(
+            "Repeated seeded runs of bandit agents on the seed's 1-D LQG (Table 5.1). Regret "
+            "is computed from exact arm means. Writes results.json, regret.csv, PNG figures "
+            "and per-run checkpoints (re-running resumes)."
+        ),
+    )
+    p.add_argument(
+        "--agents",
+        default="optimist,ucb1,gpucb",
+        help="comma-separated agents among optimist, ucb1, gpucb",
+    )
+    p.add_argument("--arms", type=int, default=100, help="number of arms K (default 100)")
+    p.add_argument(
+        "--sigma",
+        type=float,
+        default=0.15,
+        help="hyper-policy std (5.2.1) or smallest std (--learn-std); default 0.15",
+    )
+    p.add_argument("--horizon", type=int, default=5000, help="pulls per run (default 5000)")
+    p.add_argument("--runs", type=int, default=30, help="runs per agent (default 30)")
+    p.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
+    p.add_argument("--out", default=None, help="output directory (required)")
+    p.add_argument(
+        "--learn-std",
+        action="store_true",
+        help="seed 5.2.2: arms on a (mean, log-std) grid with a finite-divergence std box",
+    )
+    p.add_argument(
+        "--std-levels",
+        type=int,
+        default=5,
+        help="log-std levels of the --learn-std grid (arms must be a multiple)",
+    )
+    p.add_argument("--jobs", type=int, default=1, help="worker processes (loky; -1 = all cores)")
+    p.add_argument("--backend", choices=("loky", "dask"), default="loky")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address (--backend dask)")
+    p.add_argument("--delta", type=float, default=0.2, help="confidence delta (default 0.2)")
+    p.add_argument("--eps", type=float, default=1.0, help="Rényi order 1 + eps, eps in (0, 1]")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--json", action="store_true", help="print one JSON summary on stdout")
+    p.set_defaults(func=run)
+    return p
+
+
+def _check_args(args: argparse.Namespace) -> list[str]:
+    from mis_theory.experiments.lqg import AGENT_NAMES
+
+    agents = [a.strip() for a in str(args.agents).split(",") if a.strip()]
+    if not agents:
+        raise CLIError("give at least one agent", "--agents")
+    bad = [a for a in agents if a not in AGENT_NAMES]
+    if bad:
+        raise CLIError(f"unknown agent(s) {bad}; choose from {', '.join(AGENT_NAMES)}", "--agents")
+    if len(set(agents)) != len(agents):
+        raise CLIError(f"agents must be distinct, got {agents}", "--agents")
+    if args.out is None:
+        raise CLIError("an output directory is required (for example --out runs/lqg)", "--out")
+    if args.arms < 2:
+        raise CLIError(f"must be >= 2, got {args.arms}", "--arms")
+    if not (math.isfinite(args.sigma) and args.sigma > 0):
+        raise CLIError(f"must be a finite number > 0, got {args.sigma}", "--sigma")
+    if args.horizon < 2:
+        raise CLIError(f"must be >= 2, got {args.horizon}", "--horizon")
+    if args.runs < 1:
+        raise CLIError(f"must be >= 1, got {args.runs}", "--runs")
+    if args.seed < 0:
+        raise CLIError(f"must be >= 0, got {args.seed}", "--seed")
+    if args.jobs == 0 or args.jobs < -1:
+        raise CLIError(f"must be a positive integer or -1, got {args.jobs}", "--jobs")
+    if not (0.0 < args.delta < 1.0):
+        raise CLIError(f"must lie in (0, 1), got {args.delta}", "--delta")
+    if not (0.0 < args.eps <= 1.0):
+        raise CLIError(f"must lie in (0, 1], got {args.eps}", "--eps")
+    if args.backend == "dask" and not args.scheduler:
+        raise CLIError(
+            "--backend dask needs a scheduler address, e.g. tcp://host:8786", "--scheduler"
+        )
+    if args.scheduler and args.backend != "dask":
+        raise CLIError("only meaningful with --backend dask", "--scheduler")
+    if args.learn_std and (
+        args.std_levels < 2 or args.arms % args.std_levels or args.arms // args.std_levels < 2
+    ):
+        raise CLIError(
+            f"with --learn-std, --arms ({args.arms}) must be a multiple of --std-levels "
+            f"({args.std_levels} >= 2) with at least 2 means, e.g. --arms 100 --std-levels 5",
+            "--std-levels",
+        )
+    return agents
+
+
+def _fmt(x: Any) -> str:
+    return f"{x:.4g}" if isinstance(x, float) else str(x)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the experiment; exit status 0, or 1 when a validation fraction is below 1 - delta."""
+    agents = _check_args(args)
+
+    from mis_theory.experiments import CheckpointMismatchError, run_experiment
+    from mis_theory.experiments.lqg import lqg_config, make_lqg_bandit, write_figures
+
+    config = lqg_config(
+        arms=args.arms,
+        sigma=args.sigma,
+        horizon=args.horizon,
+        learn_std=args.learn_std,
+        std_levels=args.std_levels,
+        delta=args.delta,
+        eps=args.eps,
+    )
+    try:
+        result = run_experiment(
+            config,
+            agents,
+            runs=args.runs,
+            seed=args.seed,
+            out_dir=args.out,
+            jobs=args.jobs,
+            backend=args.backend,
+            scheduler=args.scheduler,
+            progress=False if args.quiet else None,
+        )
+    except CheckpointMismatchError as exc:
+        raise CLIError(str(exc), "--out") from None
+    figures: dict[str, str] = {}
+    if not args.no_figures:
+        figures = write_figures(result, make_lqg_bandit(config.params), args.out)
+    summary = result.summary()
+    validation = result.validation or {}
+    opt = validation.get("optimist")
+    status = 0 if (opt is None or opt.get("ok", True)) else 1
+    if args.json:
+        emit_json(
+            {
+                "out": str(args.out),
+                "resumed_runs": result.resumed,
+                "agents": {
+                    a: {"final_regret": s["final_regret"], "wall_time_s": s["wall_time_s"]}
+                    for a, s in summary.items()
+                },
+                "validation": {k: v for k, v in (opt or {}).items() if k != "runs"},
+                "figures": figures,
+            }
+        )
+        return status
+    out = sys.stdout
+    print(
+        f"LQG experiment: {args.runs} runs x {args.horizon} pulls, K = {args.arms}, "
+        f"seed {args.seed} -> {args.out}",
+        file=out,
+    )
+    print(f"{'agent':<10} {'final regret':>14} {'95% CI':>24} {'wall s':>9}", file=out)
+    for a, s in summary.items():
+        fr = s["final_regret"]
+        ci = fr["ci95"]
+        ci_txt = f"[{ci[0]:.1f}, {ci[1]:.1f}]" if ci else "-"
+        print(f"{a:<10} {fr['mean']:>14.2f} {ci_txt:>24} {s['wall_time_s']:>9.1f}", file=out)
+    if opt is not None:
+        print(
+            f"OPTIMIST validation: within Thm 4.4.1 {_fmt(opt['fraction_within_theorem'])} "
+            f"(bound {_fmt(opt['theorem_bound'])}, vacuous: {opt['theorem_vacuous']}); within "
+            f"(A.21) at every t {_fmt(opt['fraction_within_data_dependent'])}; required >= "
+            f"{_fmt(opt['required_fraction'])}" + ("" if status == 0 else "  ** FLAGGED **"),
+            file=out,
+        )
+    return status

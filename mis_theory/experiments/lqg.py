@@ -1,0 +1,516 @@
+r"""The LQG experiments of seed Section 5.2 (Figs 5.1-5.4) as a runner problem.
+
+Arms (seed Section 5.2):
+
+* **5.2.1, gain only** (default): ``arms`` hyper-policies
+  :math:`\nu_\xi = \mathcal N(\mu, \sigma^2)` with :math:`\mu` on ``numpy.linspace(-1, 1, arms)``
+  and a fixed :math:`\sigma` (0.15 in the seed).
+* **5.2.2, gain and standard deviation** (``learn_std=True``): a
+  ``(arms // std_levels) x std_levels`` grid of :math:`(\mu, \rho)` with
+  :math:`\nu_\xi = \mathcal N(\mu, e^{2\rho})`; :math:`\rho` is uniform on
+  :math:`[\log\sigma_0, \log(c\,\sigma_0)]` with the box of
+  :func:`mis_theory.bounds.hyperpolicy_std_box`, :math:`c = 0.95\sqrt{\alpha/(\alpha-1)}`, so
+  that every pairwise :math:`d_{1+\epsilon}` is finite (Assumption 4.4.1). The seed's box
+  :math:`[\sigma_0, 2\sigma_0]` violates it at :math:`\epsilon = 1` (erratum
+  ``sec-5.1.2-std-ratio``: at ratio 2, :math:`d_2 = \infty`).
+
+The task is :meth:`mis_theory.tasks.lqg.LQG.seed_1d` (Table 5.1) with payoffs in [0, 1] from
+the affine map of the true return range (erratum ``eq-5.7-payoff-normalisation``; the seed's
+:math:`\mathcal R/\mathcal R_{max}` does not land in [0, 1]). Regret is computed from the exact
+arm means :meth:`~mis_theory.tasks.lqg.LQG.arm_means` (payoff units), never from realised
+returns and never against a constant. The seed's own code measured regret against a
+hard-coded constant (``/work/shared/DESIGN.md``), so its numbers carry a seed-dependent offset.
+
+Common random numbers: episode ``t`` of run ``r`` uses the environment stream of run ``r``
+(one start state and ``H - 1`` noise draws per episode) for every agent; the parameter
+:math:`\theta_t \sim \nu_{x_t}` is drawn from the agent's own stream by
+:func:`mis_theory.agents.base.run_agent`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.special import logsumexp
+
+from mis_theory.experiments.runner import ExperimentConfig, ExperimentResult, PlayResult
+from mis_theory.experiments.stats import loglog_slope
+
+__all__ = [
+    "AGENT_NAMES",
+    "LQGBandit",
+    "lqg_config",
+    "make_lqg_bandit",
+    "realised_beta",
+    "validate_optimist_run",
+    "write_figures",
+]
+
+#: Agents understood by :class:`LQGBandit` (discrete arm set).
+AGENT_NAMES = ("optimist", "ucb1", "gpucb")
+
+
+def lqg_config(
+    *,
+    arms: int = 100,
+    sigma: float = 0.15,
+    horizon: int = 5000,
+    learn_std: bool = False,
+    std_levels: int = 5,
+    delta: float = 0.2,
+    eps: float = 1.0,
+    mu_low: float = -1.0,
+    mu_high: float = 1.0,
+    gp_length_scale: float = 1.0,
+    gp_noise_var: float = 0.01,
+) -> ExperimentConfig:
+    """Configuration of the seed's LQG bandit experiment (Section 5.2, Table 5.1).
+
+    Parameters
+    ----------
+    arms : int
+        Number of arms ``K`` (5.2.2: ``arms = n_mu * std_levels``).
+    sigma : float
+        Fixed hyper-policy std (5.2.1) or the smallest std :math:`\\sigma_0` (5.2.2).
+    horizon : int
+        Pulls per run, ``T + 1`` in the seed's ``t = 0, ..., T``.
+    learn_std : bool
+        Seed 5.2.2: arms on a (mean, log-std) grid.
+    std_levels : int
+        Number of log-std levels of the 5.2.2 grid.
+    delta, eps : float
+        OPTIMIST confidence and Rényi order ``1 + eps`` (seed: 0.2 and 1).
+    mu_low, mu_high : float
+        Range of the hyper-policy means.
+    gp_length_scale, gp_noise_var : float
+        GP-UCB kernel length scale (scikit-learn's default RBF has 1.0, seed eq. (5.9)) and
+        observation-noise variance.
+    """
+    if isinstance(arms, bool) or not isinstance(arms, (int, np.integer)) or arms < 2:
+        raise ValueError(f"arms must be an integer >= 2, got {arms!r}")
+    if not (isinstance(sigma, (int, float)) and math.isfinite(sigma) and sigma > 0):
+        raise ValueError(f"sigma must be a finite number > 0, got {sigma!r}")
+    if not (0.0 < float(delta) < 1.0):
+        raise ValueError(f"delta must lie in (0, 1), got {delta!r}")
+    if not (0.0 < float(eps) <= 1.0):
+        raise ValueError(f"eps must lie in (0, 1], got {eps!r}")
+    if not (math.isfinite(mu_low) and math.isfinite(mu_high) and mu_low < mu_high):
+        raise ValueError(f"need finite mu_low < mu_high, got [{mu_low}, {mu_high}]")
+    if learn_std:
+        if isinstance(std_levels, bool) or not isinstance(std_levels, (int, np.integer)):
+            raise ValueError(f"std_levels must be an integer >= 2, got {std_levels!r}")
+        if std_levels < 2 or arms % std_levels or arms // std_levels < 2:
+            raise ValueError(
+                f"with learn_std, arms={arms} must be a multiple of std_levels={std_levels} "
+                "(>= 2) with at least 2 means; for example arms=100, std_levels=5"
+            )
+    params: dict[str, Any] = {
+        "task": "LQG.seed_1d",
+        "arms": int(arms),
+        "sigma": float(sigma),
+        "learn_std": bool(learn_std),
+        "std_levels": int(std_levels) if learn_std else 1,
+        "delta": float(delta),
+        "eps": float(eps),
+        "mu_low": float(mu_low),
+        "mu_high": float(mu_high),
+        "gp_length_scale": float(gp_length_scale),
+        "gp_noise_var": float(gp_noise_var),
+    }
+    return ExperimentConfig(
+        name="lqg", params=params, horizon=int(horizon), problem_factory=make_lqg_bandit
+    )
+
+
+def make_lqg_bandit(params: Mapping[str, Any]) -> LQGBandit:
+    """Problem factory of :func:`lqg_config` (module level, so it pickles by reference)."""
+    return LQGBandit(params)
+
+
+class LQGBandit:
+    """The discrete LQG bandit of seed Section 5.2 with exact arm means.
+
+    Attributes
+    ----------
+    task : LQG
+    mus, sigmas : ndarray, shape (K,)
+        Hyper-policy mean and std of every arm.
+    arm_means : ndarray, shape (K,)
+        Exact expected payoff (``LQG.arm_means(...).payoff``).
+    raw_means : ndarray, shape (K,)
+        Exact expected discounted return (negative cost).
+    best_mean : float
+    divergences : ndarray, shape (K, K)
+        :math:`D_{1+\\epsilon}(p_i\\|p_j)` in nats (exact Gaussian formula).
+    std_box : (float, float) or None
+        The (corrected) std box of the 5.2.2 grid.
+    """
+
+    def __init__(self, params: Mapping[str, Any]) -> None:
+        from mis_theory.agents.optimist import diagonal_batch
+        from mis_theory.renyi import renyi_divergence_matrix
+        from mis_theory.tasks.lqg import LQG
+
+        self.params = dict(params)
+        self.task = LQG.seed_1d()
+        k = int(params["arms"])
+        sigma = float(params["sigma"])
+        self.eps = float(params["eps"])
+        self.delta = float(params["delta"])
+        self.std_box: tuple[float, float] | None = None
+        if params["learn_std"]:
+            from mis_theory.bounds import hyperpolicy_std_box, max_std_ratio
+
+            levels = int(params["std_levels"])
+            lo, hi = hyperpolicy_std_box(sigma, 1.0 + self.eps)
+            assert hi / lo < float(max_std_ratio(1.0 + self.eps))
+            self.std_box = (lo, hi)
+            mu_grid = np.linspace(params["mu_low"], params["mu_high"], k // levels)
+            rho_grid = np.linspace(math.log(lo), math.log(hi), levels)
+            mm, rr = np.meshgrid(mu_grid, rho_grid, indexing="ij")  # arm = i_mu * levels + i_rho
+            self.mus = mm.ravel()
+            self.rhos = rr.ravel()
+            self.sigmas = np.exp(self.rhos)
+            # seed Sec. 5.1.2: start from the largest std (here: at the central mean)
+            self.initial_arm = int((k // levels) // 2 * levels + levels - 1)
+        else:
+            self.mus = np.linspace(params["mu_low"], params["mu_high"], k)
+            self.sigmas = np.full(k, sigma)
+            self.rhos = np.log(self.sigmas)
+            self.initial_arm = k // 2
+        means = self.task.arm_means(self.mus, self.sigmas)
+        self.arm_means: NDArray[np.float64] = np.asarray(means.payoff, dtype=np.float64)
+        self.raw_means: NDArray[np.float64] = np.asarray(means.raw_return, dtype=np.float64)
+        self.arm_means_error = float(means.error_bound) / self.task.cost_max
+        self.best_mean = float(self.arm_means.max())
+        self.batch = diagonal_batch(self.mus[:, None], (self.sigmas**2)[:, None])
+        self.divergences = renyi_divergence_matrix(self.batch, self.batch, 1.0 + self.eps)
+        self.f_inf = float(self.task.payoff_bound)
+
+    @property
+    def n_arms(self) -> int:
+        return int(self.mus.size)
+
+    def make_agent(self, name: str, horizon: int, rng: np.random.Generator) -> Any:
+        """Build agent ``name`` on this arm set."""
+        if name == "optimist":
+            from mis_theory.agents.optimist import Optimist
+
+            return Optimist(
+                self.batch,
+                f_inf=self.f_inf,
+                delta=self.delta,
+                eps=self.eps,
+                initial_arm=self.initial_arm,
+                horizon=horizon,
+                rng=rng,
+            )
+        if name == "ucb1":
+            from mis_theory.agents.ucb import UCB1
+
+            return UCB1(self.batch, rng=rng)
+        if name == "gpucb":
+            from mis_theory.agents.gpucb import GPUCB
+
+            return GPUCB(
+                self.batch,
+                length_scale=float(self.params["gp_length_scale"]),
+                noise_var=float(self.params["gp_noise_var"]),
+                delta=self.delta,
+                rng=rng,
+            )
+        raise ValueError(f"unknown agent {name!r}; choose from {', '.join(AGENT_NAMES)}")
+
+    def play(
+        self,
+        agent: str,
+        horizon: int,
+        *,
+        agent_rng: np.random.Generator,
+        env_rng: np.random.Generator,
+    ) -> PlayResult:
+        """One run: ``theta_t`` from the agent stream, episodes from the shared env stream."""
+        from mis_theory.agents.base import run_agent
+
+        obj = self.make_agent(agent, horizon, agent_rng)
+        task = self.task
+
+        def sample_payoff(theta: np.ndarray, _rng: np.random.Generator) -> float:
+            return task.sample_payoff(theta, env_rng)
+
+        res = run_agent(obj, sample_payoff, horizon, agent_rng)
+        return PlayResult(arms=res.arms, payoffs=res.payoffs)
+
+    # ------------------------------------------------------------------ validation
+    def validate(self, result: ExperimentResult) -> dict[str, Any]:
+        """Regret validation of seed Thm 4.4.1 and (A.21) for every OPTIMIST run.
+
+        See :func:`validate_optimist_run` for what is computed. Growth slopes of every agent
+        are reported too.
+        """
+        from mis_theory.bounds import regret_bound_discrete
+
+        horizon = int(result.config.horizon)
+        T = horizon - 1  # Regret(T) = sum_{t=0}^{T}
+        log_v = float(np.max(self.divergences))
+        v_eps = math.exp(log_v) if log_v < 700 else math.inf
+        gaps = self.best_mean - self.arm_means
+        max_gap = float(gaps.max())
+        out: dict[str, Any] = {
+            "regret_definition": "sum_{t=0}^{T} (mu* - mu(x_t)), exact arm means",
+            "T": T,
+            "K": self.n_arms,
+            "delta": self.delta,
+            "eps": self.eps,
+            "f_inf": self.f_inf,
+            "max_gap": max_gap,
+            "trivial_bound_T_max_gap": (T + 1) * max_gap,
+            "log_v_eps": log_v,
+            "v_eps": v_eps,
+            "v_eps_definition": (
+                "sup over arm pairs of d_{1+eps}(p_x||p_x') = exp(max D); equals the sup of "
+                "Assumption 4.4.1 (harmonic-mean bound <= max over components, attained "
+                "when all past pulls are one arm)"
+            ),
+            "arm_means_numerical_error": self.arm_means_error,
+            "slopes": {
+                a: {
+                    "mean_curve": loglog_slope(result.regret(a).mean(axis=0)),
+                    "definition": "least squares of log R(t) on log t, t in [T/2, T]",
+                }
+                for a in result.agents
+            },
+        }
+        if self.std_box is not None:
+            out["std_box"] = list(self.std_box)
+        if "optimist" not in result.agents:
+            return out
+        delta0 = float(gaps[self.initial_arm])
+        theorem = float(
+            regret_bound_discrete(
+                T, self.n_arms, self.delta, self.eps, v_eps, self.f_inf, delta0=delta0
+            )
+        )
+        runs = []
+        for rec, curve in zip(result.records["optimist"], result.regret("optimist"), strict=True):
+            runs.append(validate_optimist_run(self, rec.arms, curve, theorem_bound=theorem))
+        n = len(runs)
+        frac_thm = sum(r["within_theorem"] for r in runs) / n
+        frac_dd = sum(r["within_data_dependent_all_t"] for r in runs) / n
+        frac_rv = sum(r["within_theorem_realised_v"] for r in runs) / n
+        target = 1.0 - self.delta
+        out["optimist"] = {
+            "theorem": "4.4.1",
+            "theorem_bound": theorem,
+            "delta0": delta0,
+            "theorem_vacuous": bool(theorem >= (T + 1) * max_gap),
+            "fraction_within_theorem": frac_thm,
+            "fraction_within_data_dependent": frac_dd,
+            "fraction_within_theorem_realised_v": frac_rv,
+            "required_fraction": target,
+            "ok": bool(frac_thm >= target and frac_dd >= target),
+            "flag": None
+            if (frac_thm >= target and frac_dd >= target)
+            else "fewer than 1 - delta of the runs satisfy a high-probability bound",
+            "data_dependent_final_mean": float(np.mean([r["data_dependent_final"] for r in runs])),
+            "data_dependent_vacuous_fraction": sum(r["data_dependent_vacuous"] for r in runs) / n,
+            "data_dependent_slope_mean": _mean_or_none([r["data_dependent_slope"] for r in runs]),
+            "runs": runs,
+        }
+        return out
+
+
+def _mean_or_none(values: list[float | None]) -> float | None:
+    vals = [v for v in values if v is not None]
+    return float(np.mean(vals)) if vals else None
+
+
+def realised_beta(
+    arms: NDArray[np.int64],
+    divergences: NDArray[np.float64],
+    n_arms: int,
+    delta: float,
+    eps: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    r"""Radii :math:`\beta_t(x_t)`, ``t = 1..T``, of the arms OPTIMIST actually played.
+
+    Recomputed from the chosen arms exactly as the agent computes them: the harmonic-mean
+    bound of seed Thm 5.1.1 on the mixture of the past behaviours,
+
+    .. math::
+        \hat d_t(x) = \frac{t}{\sum_j n_j(t)\, e^{-D_{1+\epsilon}(p_x\|p_j)}}
+        \ \ge\ d_{1+\epsilon}(p_x\|\Phi_t),
+        \qquad \beta_t(x) = \Bigl(\frac{\hat d_t(x)\log(1/\delta_t)}{t}\Bigr)^{\frac{\epsilon}{1+\epsilon}},
+
+    with :math:`n_j(t)` the pulls of arm ``j`` among :math:`x_0, \dots, x_{t-1}` and
+    :math:`\delta_t` of seed Thm 4.4.1. Thm 4.1.1 (and so (A.14)) still holds with the upper
+    bound :math:`\hat d` in place of :math:`d` in both :math:`M_t` and the radius, since the
+    bias and variance bounds of Lemma 4.1.1 are increasing in :math:`d`.
+
+    Returns
+    -------
+    beta : ndarray, shape (T,)
+    log_d : ndarray, shape (T,)
+        :math:`\log \hat d_t(x_t)`.
+    log_inv_delta : ndarray, shape (T,)
+    """
+    from mis_theory.bounds import beta_t, log_inv_delta_discrete
+
+    arms = np.asarray(arms, dtype=np.int64)
+    horizon = arms.size
+    if horizon < 2:
+        empty = np.zeros(0)
+        return empty, empty.copy(), empty.copy()
+    onehot = np.zeros((horizon, n_arms))
+    onehot[np.arange(horizon), arms] = 1.0
+    counts_before = np.cumsum(onehot, axis=0)[:-1]  # row t-1: pulls among x_0..x_{t-1}
+    t = np.arange(1, horizon, dtype=np.float64)
+    neg_d = -np.asarray(divergences, dtype=np.float64)[arms[1:]]  # (T, K): -D(x_t || j)
+    log_counts = np.full_like(counts_before, -np.inf)
+    np.log(counts_before, out=log_counts, where=counts_before > 0)
+    log_s = logsumexp(neg_d + log_counts, axis=1)  # D >= 0, so no inf - inf
+    log_d = np.log(t) - log_s  # +inf when every past behaviour has D = inf
+    lid = np.asarray(log_inv_delta_discrete(t, n_arms, delta), dtype=np.float64)
+    with np.errstate(over="ignore"):
+        d_hat = np.where(log_d < 700.0, np.exp(np.minimum(log_d, 700.0)), np.inf)
+    beta = np.asarray(beta_t(d_hat, t, lid, eps), dtype=np.float64)
+    return beta, log_d, lid
+
+
+def validate_optimist_run(
+    problem: LQGBandit,
+    arms: NDArray[np.int64],
+    regret_curve: NDArray[np.float64],
+    *,
+    theorem_bound: float,
+) -> dict[str, Any]:
+    r"""Compare one OPTIMIST run with seed Thm 4.4.1 and with the data-dependent bound (A.21).
+
+    * (a) the theorem: :math:`R(T) \le` ``theorem_bound``
+      (:func:`mis_theory.bounds.regret_bound_discrete` with the arm set's :math:`v_\epsilon`);
+    * (b) (A.21): :math:`R(t) \le \Delta_0 + (c^+ + c^-)\sum_{s=1}^{t}\beta_s(x_s)` for
+      **every** ``t = 0..T`` (the event (A.14) covers all ``t`` at once, so (A.21) holds
+      simultaneously for every horizon with probability :math:`\ge 1 - \delta`);
+    * (c) the theorem's form with :math:`v_\epsilon` replaced by the largest
+      :math:`\hat d_t(x_t)` actually met (a deterministic consequence of (A.21), steps
+      (A.22)-(A.24)).
+
+    The seed's proof (A.16) applies Thm 4.1.1, stated for independent samples, to adaptively
+    collected ones (see the errata list); these checks are empirical evidence, not a proof.
+    """
+    from mis_theory.bounds import data_dependent_regret_bound, regret_bound_discrete
+
+    arms = np.asarray(arms, dtype=np.int64)
+    curve = np.asarray(regret_curve, dtype=np.float64)
+    T = arms.size - 1
+    beta, log_d, _lid = realised_beta(
+        arms, problem.divergences, problem.n_arms, problem.delta, problem.eps
+    )
+    delta0 = float(problem.best_mean - problem.arm_means[arms[0]])
+    dd = np.concatenate(
+        [
+            [delta0],
+            np.asarray(data_dependent_regret_bound(delta0, beta, problem.f_inf, cumulative=True)),
+        ]
+    )
+    max_gap = float(problem.best_mean - problem.arm_means.min())
+    slack = 1e-12 * max(1.0, float(dd[-1])) if np.isfinite(dd[-1]) else 0.0
+    within_dd = bool(np.all(curve <= dd + slack))
+    log_v_real = float(np.max(log_d)) if log_d.size else 0.0
+    v_real = math.exp(log_v_real) if log_v_real < 700 else math.inf
+    thm_real = float(
+        regret_bound_discrete(
+            max(T, 1),
+            problem.n_arms,
+            problem.delta,
+            problem.eps,
+            max(v_real, 1.0),
+            problem.f_inf,
+            delta0=delta0,
+        )
+    )
+    return {
+        "final_regret": float(curve[-1]),
+        "delta0": delta0,
+        "within_theorem": bool(curve[-1] <= theorem_bound),
+        "data_dependent_final": float(dd[-1]),
+        "within_data_dependent_all_t": within_dd,
+        "data_dependent_vacuous": bool(dd[-1] >= (T + 1) * max_gap),
+        "data_dependent_slope": loglog_slope(dd),
+        "log_v_realised": log_v_real,
+        "theorem_bound_realised_v": thm_real,
+        "within_theorem_realised_v": bool(curve[-1] <= thm_real),
+        "regret_slope": loglog_slope(curve),
+    }
+
+
+def write_figures(
+    result: ExperimentResult, problem: LQGBandit, out_dir: str | Any
+) -> dict[str, str]:
+    """PNG figures of an LQG experiment (seed Figs 5.1/5.4, 5.2, 5.3 and regret vs bounds)."""
+    from pathlib import Path
+
+    from mis_theory import plots
+    from mis_theory.bounds import data_dependent_regret_bound, regret_bound_discrete
+
+    out = Path(out_dir)
+    paths: dict[str, str] = {}
+    curves = {a: result.regret(a) for a in result.agents}
+    tag = "5.4" if problem.std_box is not None else "5.1"
+    plots.plot_cumulative_regret(
+        curves,
+        out / "regret.png",
+        title=f"LQG (seed Fig {tag}): cumulative regret, mean and 95% CI",
+    )
+    paths["regret"] = str(out / "regret.png")
+    best = int(np.argmax(problem.arm_means))
+    plots.plot_selected_arms(
+        {a: problem.mus[result.records[a][0].arms] for a in result.agents},
+        out / "selected_arms.png",
+        best=float(problem.mus[best]),
+    )
+    paths["selected_arms"] = str(out / "selected_arms.png")
+    plots.plot_arm_means(
+        problem.mus,
+        problem.arm_means,
+        out / "arm_means.png",
+        sigmas=problem.sigmas if problem.std_box is not None else None,
+    )
+    paths["arm_means"] = str(out / "arm_means.png")
+    if "optimist" in result.agents:
+        regs = result.regret("optimist")
+        dds = []
+        for rec in result.records["optimist"]:
+            beta, _, _ = realised_beta(
+                rec.arms, problem.divergences, problem.n_arms, problem.delta, problem.eps
+            )
+            d0 = float(problem.best_mean - problem.arm_means[rec.arms[0]])
+            dds.append(
+                np.concatenate(
+                    [[d0], data_dependent_regret_bound(d0, beta, problem.f_inf, cumulative=True)]
+                )
+            )
+        horizon = regs.shape[1]
+        tt = np.unique(np.geomspace(1, max(horizon - 1, 1), 30).round())
+        log_v = float(np.max(problem.divergences))
+        v = math.exp(log_v) if log_v < 700 else math.inf
+        d0 = float(problem.best_mean - problem.arm_means[problem.initial_arm])
+        thm = np.asarray(
+            regret_bound_discrete(
+                tt, problem.n_arms, problem.delta, problem.eps, v, problem.f_inf, delta0=d0
+            ),
+            dtype=np.float64,
+        )
+        plots.plot_regret_vs_bounds(
+            regs,
+            np.stack(dds),
+            (tt + 1, thm),
+            out / "regret_bounds.png",
+            trivial=float(problem.best_mean - problem.arm_means.min()),
+        )
+        paths["regret_bounds"] = str(out / "regret_bounds.png")
+    return paths
