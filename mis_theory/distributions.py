@@ -306,7 +306,9 @@ class GaussianBatch:
         One mean per member (a (K,) vector means d = 1).
     covs : array_like
         One of: (K, d, d) full covariances; (K, d) diagonal variances; (d, d) one shared
-        matrix; (d,) shared diagonal variances; a scalar shared variance.
+        matrix; (d,) shared diagonal variances; a scalar shared variance. When d = 1 a (K,)
+        vector holds one variance per member. A (K, K) array with K == d is read as one
+        shared matrix when symmetric and as per-member variance rows otherwise.
     """
 
     __slots__ = ("means", "is_diagonal", "_variances", "_chols", "_logdets", "_covs", "_shared")
@@ -325,6 +327,8 @@ class GaussianBatch:
         self._variances: NDArray[np.float64] | None = None
         if c.ndim == 0:
             c = np.full(d, float(c))
+        if d == 1 and c.ndim == 1 and c.shape == (K,) and K > 1:
+            c = c[:, None]  # 1-D batch: one variance per member
         if c.ndim == 3 or (
             c.ndim == 2 and c.shape == (d, d) and not (d == K and d > 1 and _looks_diag_rows(c))
         ):

@@ -137,3 +137,13 @@ def test_batch_validation():
         GaussianBatch(np.zeros((3, 2)), np.array([1.0, -1.0]))
     with pytest.raises(ValueError, match="empty"):
         GaussianBatch(np.zeros((0, 2)), np.ones(2))
+
+
+def test_batch_one_dimensional_per_member_variances():
+    batch = GaussianBatch(np.array([0.0, 1.0, 2.0]), np.array([0.5, 1.0, 2.0]))
+    assert batch.dim == 1 and not batch.shared_covariance
+    np.testing.assert_allclose(batch.variances[:, 0], [0.5, 1.0, 2.0])
+    np.testing.assert_allclose(
+        batch.logpdf(np.array([0.3]))[:, 0],
+        stats.norm([0.0, 1.0, 2.0], np.sqrt([0.5, 1.0, 2.0])).logpdf(0.3),
+    )
