@@ -156,19 +156,25 @@ class RunReport:
         return {"claims": [o.to_dict() for o in self.outcomes], "summary": self.summary()}
 
 
-def _matches(claim_id: str, pattern: str) -> bool:
-    if fnmatch.fnmatchcase(claim_id, pattern):
-        return True
+def _match_pattern(ids: Sequence[str], pattern: str) -> set[str]:
+    """Ids matching ``pattern``: as an fnmatch glob if that matches anything, else as a regex."""
+    hits = {i for i in ids if fnmatch.fnmatchcase(i, pattern)}
+    if hits:
+        return hits
     try:
-        return re.search(pattern, claim_id) is not None
+        rx = re.compile(pattern)
     except re.error:
-        return False
+        return set()
+    return {i for i in ids if rx.search(i)}
 
 
 def select_claims(
     patterns: Sequence[str] | str | None = None, claims: Iterable[Claim] | None = None
 ) -> list[Claim]:
-    """Claims whose id matches any pattern (``fnmatch`` glob, else ``re.search``).
+    """Claims whose id matches any pattern.
+
+    Each pattern is tried as an ``fnmatch`` glob (``'thm-4.4.*'``); if the glob matches no
+    id it is used as a regular expression with ``re.search`` (``'^thm-4\\.4\\.[12]'``).
 
     ``None`` or an empty sequence selects everything. Raises ``ValueError`` naming the
     patterns when nothing matches.
@@ -177,7 +183,11 @@ def select_claims(
     if patterns is None or patterns == [] or patterns == ():
         return pool
     pats = [patterns] if isinstance(patterns, str) else list(patterns)
-    chosen = [c for c in pool if any(_matches(c.id, p) for p in pats)]
+    ids = [c.id for c in pool]
+    hits: set[str] = set()
+    for p in pats:
+        hits |= _match_pattern(ids, p)
+    chosen = [c for c in pool if c.id in hits]
     if not chosen:
         raise ValueError(
             f"--only {pats!r} matches no claim id; ids look like {[c.id for c in pool[:4]]} "
