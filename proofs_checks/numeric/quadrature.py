@@ -52,6 +52,7 @@ __all__ = [
     "renyi_mpmath_1d",
     "renyi_dblquad_2d",
     "expectation",
+    "nodes_for",
 ]
 
 _LOG_2PI = math.log(2.0 * math.pi)
@@ -298,6 +299,17 @@ def _n_panels(lo: float, hi: float, smin: float) -> int:
     return int(min(20000, max(400, math.ceil((hi - lo) / (0.25 * smin)))))
 
 
+def nodes_for(
+    mixtures: Sequence[Mixture],
+    breaks: Sequence[float] = (),
+    extra_log_fns: Sequence[Callable[[NDArray[np.float64]], NDArray[np.float64]]] = (),
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Quadrature nodes/weights covering every mixture's mass (and the extra log-integrands)."""
+    lo, hi, smin = _base_range(*mixtures)
+    lo, hi = integration_range([m.logpdf for m in mixtures] + list(extra_log_fns), lo, hi)
+    return gl_rule(lo, hi, breaks, _n_panels(lo, hi, smin))
+
+
 def expectation(
     target: Mixture,
     f: Callable[[NDArray[np.float64]], NDArray[np.float64]],
@@ -390,38 +402,47 @@ def bh_moments(
     n_total = int(cnt.sum())
     phi = behaviour_mixture(behaviours, counts)
     lo, hi, smin = _base_range(target, phi)
-    log_fns: list[Callable] = [target.logpdf]
-    log_fns += [
-        (lambda z, b=b: b.logpdf(z) + 2 * (target.logpdf(z) - phi.logpdf(z))) for b in behaviours
-    ]
+    log_fns: list[Callable] = [target.logpdf] + [b.logpdf for b in behaviours]
+    if not math.isfinite(M):  # untruncated second moments q_k (p/Phi)^2
+        log_fns += [
+            (lambda z, b=b: b.logpdf(z) + 2 * (target.logpdf(z) - phi.logpdf(z)))
+            for b in behaviours
+        ]
     if eps is not None:
         log_fns.append(lambda z: (1 + eps) * target.logpdf(z) - eps * phi.logpdf(z))
     lo, hi = integration_range(log_fns, lo, hi)
     breaks = list(f_breaks)
+    log_m = math.log(M) if math.isfinite(M) else math.inf
     if math.isfinite(M):
-        log_m = math.log(M)
         breaks += crossings(lambda z: target.logpdf(z) - phi.logpdf(z) - log_m, lo, hi)
     z, wq = gl_rule(lo, hi, breaks, _n_panels(lo, hi, smin))
     lp = target.logpdf(z)
     lphi = phi.logpdf(z)
     fz = np.asarray(f(z), dtype=float)
-    w = np.exp(lp - lphi)
-    g = np.minimum(M, w) * fz
-    mu = float(np.sum(wq * np.exp(lp) * fz))
-    bias = (
-        float(np.sum(wq * np.maximum(np.exp(lp) - M * np.exp(lphi), 0.0) * fz))
-        if (math.isfinite(M))
-        else 0.0
-    )
+    sign = np.sign(fz)
+    with np.errstate(divide="ignore"):
+        log_abs_f = np.log(np.abs(fz))
+    # g = min{M, p/Phi} f, kept as sign * exp(log|g|) (weights can overflow in far tails)
+    log_abs_g = np.minimum(log_m, lp - lphi) + log_abs_f
+    mu = float(np.sum(wq * sign * np.exp(lp + log_abs_f)))
+    bias = 0.0
+    if math.isfinite(M):
+        # (p - M Phi)_+ f = p (1 - M Phi/p)_+ f
+        excess = -np.expm1(np.minimum(0.0, log_m + lphi - lp))
+        bias = float(np.sum(wq * np.exp(lp + log_abs_f) * sign * excess))
     mean = 0.0
     var = 0.0
+    big = log_abs_g > 300.0
+    g_small = np.where(big, 0.0, sign * np.exp(np.where(big, 0.0, log_abs_g)))
     for b, nk in zip(behaviours, cnt, strict=True):
-        qk = np.exp(b.logpdf(z))
-        m1 = float(np.sum(wq * qk * g))
-        vk = float(np.sum(wq * qk * (g - m1) ** 2))
+        lqk = b.logpdf(z)
+        m1 = float(np.sum(wq * sign * np.exp(lqk + log_abs_g)))
+        sq = np.where(big, np.exp(np.where(big, lqk + 2 * log_abs_g, -np.inf)), 0.0)
+        sq = sq + np.where(big, 0.0, np.exp(lqk) * (g_small - m1) ** 2)
+        vk = float(np.sum(wq * sq))
         mean += nk / n_total * m1
         var += nk * vk / n_total**2
-    second = float(np.sum(wq * np.exp(lphi) * g * g)) / n_total
+    second = float(np.sum(wq * np.exp(lphi + 2 * log_abs_g))) / n_total
     d_eps = None
     if eps is not None:
         d_eps = float(np.exp(logsumexp((1 + eps) * lp - eps * lphi, b=wq)))
