@@ -497,7 +497,7 @@ def exp_renyi_quad(p: Mixture, q: Mixture, alpha: float) -> float:
     return math.inf if D > 700 else math.exp(D)
 
 
-def renyi_grid_2d(p: Mixture, q: Mixture, alpha: float, n_panels: int = 60) -> float:
+def renyi_grid_2d(p: Mixture, q: Mixture, alpha: float, n_panels: int = 40) -> float:
     r""":math:`D_\alpha(P\|Q)` for 2-D mixtures on a tensor composite Gauss-Legendre grid.
 
     The box is the union of every component's mean +- 12 sd (per axis) of ``p`` and ``q``,
@@ -525,9 +525,9 @@ def renyi_grid_2d(p: Mixture, q: Mixture, alpha: float, n_panels: int = 60) -> f
             except ValueError:
                 return math.inf
     smin = float(np.min(sds))
-    npan = [int(min(400, max(n_panels, math.ceil((hi[a] - lo[a]) / (0.5 * smin))))) for a in (0, 1)]
-    x, wx = gl_rule(lo[0], hi[0], (), npan[0], order=12)
-    y, wy = gl_rule(lo[1], hi[1], (), npan[1], order=12)
+    npan = [int(min(50, max(n_panels, math.ceil((hi[a] - lo[a]) / (1.0 * smin))))) for a in (0, 1)]
+    x, wx = gl_rule(lo[0], hi[0], (), npan[0], order=10)
+    y, wy = gl_rule(lo[1], hi[1], (), npan[1], order=10)
     X, Y = np.meshgrid(x, y, indexing="ij")
     pts = np.stack([X.ravel(), Y.ravel()], axis=-1)
     W = (wx[:, None] * wy[None, :]).ravel()
