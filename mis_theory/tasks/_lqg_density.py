@@ -35,6 +35,7 @@ __all__ = [
 ]
 
 _INV_SQRT_2PI = 1.0 / math.sqrt(2.0 * math.pi)
+_KERNEL_CUTOFF = 10.0  # noise standard deviations beyond which the kernel is set to 0
 
 
 @dataclass(frozen=True)
@@ -102,7 +103,7 @@ def _kinks_in_state(theta: float, p: Scalar1D) -> list[float]:
 
 
 def expected_costs_1d(
-    theta: float, p: Scalar1D, *, kappa: float = 4.0, order: int = 8
+    theta: float, p: Scalar1D, *, kappa: float = 4.0, order: int = 10
 ) -> NDArray[np.float64]:
     """Exact expected per-step costs :math:`E[c(s_h, a_h)]`, ``h = 0..H-1`` (undiscounted).
 
@@ -185,8 +186,18 @@ def expected_costs_1d(
     inv_sig = 1.0 / sig
 
     def kernel(mx: NDArray[np.float64]) -> NDArray[np.float64]:
-        z = (x[:, None] - mx[None, :]) * inv_sig
-        return np.exp(-0.5 * z * z) * (_INV_SQRT_2PI * inv_sig)
+        # K[i, j] = phi_sigma(x_i - m(x_j)), computed only where |x_i - m(x_j)| < 10 sigma
+        # (the rest is below exp(-50) = 2e-22 relative and set to 0); x is sorted
+        reach = _KERNEL_CUTOFF * sig
+        first = np.searchsorted(x, mx - reach, side="left")
+        count = np.searchsorted(x, mx + reach, side="right") - first
+        cols = np.repeat(np.arange(mx.size), count)
+        offsets = np.arange(cols.size) - np.repeat(np.cumsum(count) - count, count)
+        rows = np.repeat(first, count) + offsets
+        z = (x[rows] - mx[cols]) * inv_sig
+        out = np.zeros((x.size, mx.size))
+        out[rows, cols] = np.exp(-0.5 * z * z) * (_INV_SQRT_2PI * inv_sig)
+        return out
 
     def atom_kernel(m_val: float) -> NDArray[np.float64]:
         z = (x - m_val) * inv_sig
@@ -226,7 +237,7 @@ def expected_costs_1d(
     return costs
 
 
-def expected_return_1d(theta: float, p: Scalar1D, *, kappa: float = 4.0, order: int = 8) -> float:
+def expected_return_1d(theta: float, p: Scalar1D, *, kappa: float = 4.0, order: int = 10) -> float:
     """Exact :math:`J(\\theta) = -\\sum_{h=0}^{H-1} \\gamma^h E[c(s_h, a_h)]` (see
     :func:`expected_costs_1d`)."""
     costs = expected_costs_1d(theta, p, kappa=kappa, order=order)

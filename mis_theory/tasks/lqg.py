@@ -418,20 +418,46 @@ class LQG:
         return -cost
 
     def _simulate_nd(self, th: NDArray[np.float64], rng: np.random.Generator) -> NDArray:
+        """Generic path; coordinates are kept as contiguous rows (n, N) and the small matrix
+        products are written out coordinate by coordinate (BLAS on (N, 2) @ (2, 2) is slow
+        and competes for threads)."""
         n, m, big_n = self.state_dim, self.action_dim, th.shape[0]
-        gains = th.reshape(big_n, m, n)
-        s = rng.uniform(self.s0_low, self.s0_high, size=(big_n, n))
+        gains = np.ascontiguousarray(th.reshape(big_n, m, n).transpose(1, 2, 0))  # (m, n, N)
+        s = np.ascontiguousarray(rng.uniform(self.s0_low, self.s0_high, size=(big_n, n)).T)
         cost = np.zeros(big_n)
+        act = np.empty((m, big_n))
+        tmp = np.empty(big_n)
+        A, B, Q, R = self.A, self.B, self.Q, self.R
         for h in range(self.horizon):
-            act = np.clip(np.einsum("kij,kj->ki", gains, s), -self.action_bound, self.action_bound)
-            step = np.einsum("ki,ij,kj->k", s, self.Q, s) + np.einsum(
-                "ki,ij,kj->k", act, self.R, act
-            )
-            cost += self.discounts[h] * step
+            for k in range(m):
+                np.multiply(gains[k, 0], s[0], out=act[k])
+                for j in range(1, n):
+                    act[k] += gains[k, j] * s[j]
+                np.clip(act[k], -self.action_bound[k], self.action_bound[k], out=act[k])
+            disc = self.discounts[h]
+            for mat, vec, dim in ((Q, s, n), (R, act, m)):
+                for i in range(dim):
+                    for j in range(i, dim):
+                        coef = mat[i, j] * (1.0 if i == j else 2.0)
+                        if coef != 0.0:
+                            np.multiply(vec[i], vec[j], out=tmp)
+                            tmp *= disc * coef
+                            cost += tmp
             if h == self.horizon - 1:
                 break
-            noise = rng.standard_normal((big_n, n)) * self.noise_std
-            s = np.clip(s @ self.A.T + act @ self.B.T + noise, -self.state_bound, self.state_bound)
+            noise = rng.standard_normal((big_n, n))
+            nxt = np.empty_like(s)
+            for i in range(n):
+                row = nxt[i]
+                np.multiply(noise[:, i], self.noise_std[i], out=row)
+                for j in range(n):
+                    if A[i, j] != 0.0:
+                        row += A[i, j] * s[j]
+                for k in range(m):
+                    if B[i, k] != 0.0:
+                        row += B[i, k] * act[k]
+                np.clip(row, -self.state_bound[i], self.state_bound[i], out=row)
+            s = nxt
         return -cost
 
     def sample_return(self, theta: ArrayLike, rng: np.random.Generator) -> float:
@@ -534,7 +560,7 @@ class LQG:
         return -total
 
     def expected_return(
-        self, theta: ArrayLike, *, kappa: float = 4.0, order: int = 8
+        self, theta: ArrayLike, *, kappa: float = 4.0, order: int = 10
     ) -> NDArray[np.float64] | float:
         """Exact expected discounted return :math:`J(\\theta)` of the clipped task.
 
