@@ -26,7 +26,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["tbh_index_serial", "tbh_index_parallel", "tbh_index"]
+__all__ = [
+    "tbh_index_serial",
+    "tbh_index_parallel",
+    "tbh_index",
+    "index_terms",
+    "optimist_index",
+    "add_behaviour_column",
+]
 
 _BLOCK = 32  # arms per parallel task
 
@@ -126,3 +133,69 @@ def tbh_index(
     if parallel:
         return tbh_index_parallel(dens, phi_sum, f, m, t)
     return tbh_index_serial(dens, phi_sum, f, m, t)
+
+
+@njit(cache=True, fastmath=False)
+def index_terms(
+    log_s: np.ndarray, t: int, log_inv_delta: float, eps: float, c_f: float
+) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - compiled by numba
+    """Thresholds ``M_t(x)`` and bonuses from the divergence sums, for all arms.
+
+    Per-step scalars are precomputed by the library (``log_inv_delta`` from
+    :mod:`mis_theory.bounds`, ``c_f = ||f||_inf * C_DEV_LOWER``).  With
+    ``D_x = max(log t - log S_t(x), 0)`` (the harmonic-mean bound, in nats):
+
+    .. math::
+
+        \\log M_t(x) = \\frac{\\log t + \\epsilon D_x - \\log\\log(1/\\delta_t)}{1+\\epsilon},
+        \\qquad
+        \\mathrm{bonus}_t(x) = c_f \\exp\\Bigl(\\frac{\\epsilon}{1+\\epsilon}
+            (D_x + \\log\\log(1/\\delta_t) - \\log t)\\Bigr),
+
+    the same expressions as :func:`mis_theory.estimators.log_adaptive_threshold` and
+    :func:`mis_theory.bounds.exploration_bonus` (checked to 1e-12 in the tests).  ``S = 0``
+    gives ``M = inf`` and ``bonus = inf``.
+    """
+    n = log_s.size
+    m = np.empty(n)
+    bonus = np.empty(n)
+    log_t = np.log(t)
+    log_l = np.log(log_inv_delta)
+    a = eps / (1.0 + eps)
+    for x in range(n):
+        if log_s[x] == -np.inf:
+            m[x] = np.inf
+            bonus[x] = np.inf
+            continue
+        dx = log_t - log_s[x]
+        if dx < 0.0:
+            dx = 0.0
+        m[x] = np.exp((log_t + eps * dx - log_l) / (1.0 + eps))
+        bonus[x] = c_f * np.exp(a * (dx + log_l - log_t))
+    return m, bonus
+
+
+@njit(cache=True, fastmath=False)
+def optimist_index(
+    dens: np.ndarray,
+    phi_sum: np.ndarray,
+    f: np.ndarray,
+    log_s: np.ndarray,
+    t: int,
+    log_inv_delta: float,
+    eps: float,
+    c_f: float,
+) -> np.ndarray:  # pragma: no cover - compiled by numba
+    """Index ``B_t(x) = mu_t(x) + bonus_t(x)`` of all arms in one call (serial)."""
+    m, bonus = index_terms(log_s, t, log_inv_delta, eps, c_f)
+    mu = tbh_index_serial(dens, phi_sum, f, m, t)
+    return mu + bonus
+
+
+@njit(cache=True, fastmath=False)
+def add_behaviour_column(
+    phi_sum: np.ndarray, dens: np.ndarray, col: int, t: int
+) -> None:  # pragma: no cover - compiled by numba
+    """``phi_sum[k] += dens[k, col]`` for ``k < t`` (the new behaviour's mixture term)."""
+    for k in range(t):
+        phi_sum[k] += dens[k, col]

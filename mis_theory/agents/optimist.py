@@ -50,9 +50,16 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mis_theory._validation import check_finite_array, check_positive, check_probability
-from mis_theory.agents._kernels import tbh_index
+from mis_theory.agents._kernels import (
+    add_behaviour_column,
+    index_terms,
+    optimist_index,
+    tbh_index,
+    tbh_index_parallel,
+)
 from mis_theory.agents.base import Agent
 from mis_theory.bounds import (
+    C_DEV_LOWER,
     exploration_bonus,
     log_inv_delta_discrete,
     log_inv_delta_discretized,
@@ -67,6 +74,7 @@ from mis_theory.renyi import renyi_divergence_matrix
 __all__ = ["Optimist", "Optimist2", "diagonal_batch"]
 
 _MAX_LOG_RATIO = 700.0  # exp(700) is still finite in float64
+_CHUNK = 256  # grid points per block when computing new density columns
 
 
 def diagonal_batch(means: ArrayLike, variances: ArrayLike) -> GaussianBatch:
@@ -108,6 +116,37 @@ def _check_payoff(payoff: float, f_inf: float) -> float:
     return p
 
 
+class _ScheduleTable:
+    """``log(1/delta_t)`` for ``t = 1..n`` from one vectorised library call (grown on demand)."""
+
+    def __init__(self, fn) -> None:
+        self._fn = fn
+        self._table = np.empty(0)
+
+    def __call__(self, t: int) -> float:
+        if t > self._table.size:
+            n = max(2 * self._table.size, t, 64)
+            self._table = np.asarray(self._fn(np.arange(1, n + 1)), dtype=np.float64)
+        return float(self._table[t - 1])
+
+
+def _fused_index(
+    dens: np.ndarray,
+    phi_sum: np.ndarray,
+    f: np.ndarray,
+    log_s: np.ndarray,
+    t: int,
+    log_inv_delta: float,
+    eps: float,
+    c_f: float,
+    parallel: bool,
+) -> np.ndarray:
+    if parallel:
+        m, bonus = index_terms(log_s, t, log_inv_delta, eps, c_f)
+        return tbh_index_parallel(dens, phi_sum, f, m, t) + bonus
+    return optimist_index(dens, phi_sum, f, log_s, t, log_inv_delta, eps, c_f)
+
+
 class _IndexState:
     """Shared storage of the scaled density matrix, mixture sums and payoffs."""
 
@@ -118,13 +157,14 @@ class _IndexState:
         self.f = np.empty(self.capacity)
         self.scale = np.empty(self.capacity)
         self.thetas = np.empty((self.capacity, dim))
+        self.ret = np.empty((self.capacity, 0))  # OPTIMIST2: retained off-grid columns
 
     def ensure(self, t: int) -> None:
         """Make room for sample index ``t`` (amortised doubling)."""
         if t < self.capacity:
             return
         new = max(2 * self.capacity, t + 1)
-        for name in ("dens", "phi_sum", "f", "scale", "thetas"):
+        for name in ("dens", "phi_sum", "f", "scale", "thetas", "ret"):
             old = getattr(self, name)
             arr = np.empty((new, *old.shape[1:]))
             arr[: self.capacity] = old[: self.capacity]
@@ -226,6 +266,8 @@ class Optimist(Agent):
         self._log_s = np.full(k, -np.inf)
         self.counts = np.zeros(k, dtype=np.int64)
         self._state = _IndexState(horizon, k, arms.dim)
+        self._log_l = _ScheduleTable(lambda t: log_inv_delta_discrete(t, k, self.delta))
+        self._c_f = self.f_inf * C_DEV_LOWER
         self._cache_t = -1
         self._cache_idx: np.ndarray | None = None
 
@@ -278,10 +320,18 @@ class Optimist(Agent):
         if t == 0:
             idx = np.full(self.n_arms, np.inf)
         else:
-            m, bonus = self.thresholds_and_bonuses()
             s = self._state
-            mu = tbh_index(s.dens[:t], s.phi_sum[:t], s.f[:t], m, t, parallel=self.parallel)
-            idx = mu + bonus
+            idx = _fused_index(
+                s.dens,
+                s.phi_sum,
+                s.f,
+                self._log_s,
+                t,
+                self._log_l(t),
+                self.eps,
+                self._c_f,
+                self.parallel,
+            )
         self._cache_t, self._cache_idx = t, idx
         return idx.copy()
 
@@ -308,8 +358,7 @@ class Optimist(Agent):
         c = float(log_row[arm])
         row = _scaled_row(log_row, c)
         # mixture at past samples: add the new behaviour's density (O(t))
-        if t:
-            s.phi_sum[:t] += s.dens[:t, arm]
+        add_behaviour_column(s.phi_sum, s.dens, arm, t)
         self.counts[arm] += 1
         s.dens[t] = row
         s.phi_sum[t] = float(self.counts @ row)
@@ -465,6 +514,10 @@ class Optimist2(Agent):
         self._beh_batch: GaussianBatch | None = None
         self._beh_counts_arr = np.zeros(0)
         self._state = _IndexState(horizon, 1, self.n_mean)
+        self._log_l = _ScheduleTable(
+            lambda t: log_inv_delta_discretized(t, d, self.kappa, self.delta)
+        )
+        self._c_f = self.f_inf * C_DEV_LOWER
         self._cache_t = -1
         self._cache_idx: np.ndarray | None = None
         # initial grid: a single point
@@ -482,6 +535,10 @@ class Optimist2(Agent):
         self._col_coords = x0
         self._cols_batch = self._batch(x0)
         self._log_s = np.full(1, -np.inf)
+        self._ret_keys: list[tuple] = []
+        self._ret_coords = np.empty((0, d))
+        self._ret_batch: GaussianBatch | None = None
+        self._log_s_ret = np.empty(0)
         super().__init__(self._cols_batch, rng=rng)
         self.n_regrids = 0
         self.n_new_columns = 0
@@ -523,56 +580,74 @@ class Optimist2(Agent):
 
     # ---------------------------------------------------------------- regridding
     def _regrid(self, tau: int) -> None:
-        """Switch to the ``tau``-cell grid, computing only the missing density columns."""
+        """Switch to the ``tau``-cell grid, computing only the missing density columns.
+
+        Columns of points held already (in the old grid, or retained from an earlier grid
+        because they reappear in a later one) are copied; the others are computed from the
+        stored samples, with their divergence sums against all past behaviours.  Retained
+        off-grid columns live in a separate array so that the grid block stays contiguous.
+        """
         t = self.t
         s = self._state
         d = self.dim
         fr = _cell_centre_fractions(tau)
         grid_keys = [tuple(p) for p in itertools.product(fr, repeat=d)]
-        old_pos = {key: i for i, key in enumerate(self._col_keys)}
+        old: dict[tuple, tuple[np.ndarray, int, float]] = {}
+        for j, key in enumerate(self._col_keys):
+            old[key] = (s.dens, j, float(self._log_s[j]))
+        for j, key in enumerate(self._ret_keys):
+            old[key] = (s.ret, j, float(self._log_s_ret[j]))
         tau_max = int(tau_schedule(max(self.horizon_hint, t), self.kappa))
         grid_set = set(grid_keys)
-        keep = [
+        ret_keys = [
             key
-            for key in self._col_keys
+            for key in [*self._col_keys, *self._ret_keys]
             if key not in grid_set and key[0] != "x0" and _reappears(key, tau, tau_max)
         ]
-        keys = grid_keys + keep
-        coords = self._coords(keys)
-        n_cols = len(keys)
-        dens = np.empty((s.capacity, n_cols))
-        log_s = np.empty(n_cols)
-        new_idx = []
-        for c, key in enumerate(keys):
-            j = old_pos.get(key)
-            if j is None:
-                new_idx.append(c)
-            else:
-                dens[:t, c] = s.dens[:t, j]
-                log_s[c] = self._log_s[j]
-        if new_idx:
-            new_idx_a = np.asarray(new_idx)
-            batch_new = self._batch(coords[new_idx_a])
-            log_cols = batch_new.logpdf(s.thetas[:t]) - s.scale[None, :t]  # (Knew, t)
-            top = float(np.max(log_cols))
-            if top > _MAX_LOG_RATIO:
-                raise FloatingPointError(
-                    f"a density ratio exp({top:.1f}) overflows float64 on the new grid"
-                )
-            dens[:t, new_idx_a] = np.exp(log_cols).T
-            assert self._beh_batch is not None
-            div = renyi_divergence_matrix(batch_new, self._beh_batch, self.alpha)  # (Knew, J)
-            w = self._beh_counts_arr / t
-            log_d = log_harmonic_mean_bound(div, w)
-            log_s[new_idx_a] = math.log(t) - log_d
-        self.n_new_columns += len(new_idx)
-        self.n_reused_columns += n_cols - len(new_idx)
-        s.dens = dens
-        self._col_keys = keys
-        self._col_coords = coords
-        self._cols_batch = self._batch(coords)
-        self._log_s = log_s
-        self._n_grid = len(grid_keys)
+        blocks = []
+        for keys in (grid_keys, ret_keys):
+            coords = self._coords(keys) if keys else np.empty((0, d))
+            dens = np.empty((s.capacity, len(keys)))
+            log_s = np.empty(len(keys))
+            new_idx = []
+            for c, key in enumerate(keys):
+                hit = old.get(key)
+                if hit is None:
+                    new_idx.append(c)
+                else:
+                    src, j, ls = hit
+                    dens[:t, c] = src[:t, j]
+                    log_s[c] = ls
+            if new_idx:
+                idx = np.asarray(new_idx)
+                assert self._beh_batch is not None
+                w = self._beh_counts_arr / t
+                # new columns in chunks of points (bounded temporaries)
+                for lo in range(0, idx.size, _CHUNK):
+                    sub = idx[lo : lo + _CHUNK]
+                    batch_new = self._batch(coords[sub])
+                    log_cols = batch_new.logpdf(s.thetas[:t])
+                    log_cols -= s.scale[None, :t]  # (chunk, t)
+                    top = float(np.max(log_cols))
+                    if top > _MAX_LOG_RATIO:
+                        raise FloatingPointError(
+                            f"a density ratio exp({top:.1f}) overflows float64 on the new grid"
+                        )
+                    np.exp(log_cols, out=log_cols)
+                    dens[:t, sub] = log_cols.T
+                    # divergence sums of the new points against all past behaviours
+                    div = renyi_divergence_matrix(batch_new, self._beh_batch, self.alpha)
+                    log_s[sub] = math.log(t) - log_harmonic_mean_bound(div, w)
+            self.n_new_columns += len(new_idx)
+            self.n_reused_columns += len(keys) - len(new_idx)
+            blocks.append((keys, coords, dens, log_s))
+        (g_keys, g_coords, g_dens, g_log_s), (r_keys, r_coords, r_dens, r_log_s) = blocks
+        s.dens, s.ret = g_dens, r_dens
+        self._col_keys, self._col_coords, self._log_s = g_keys, g_coords, g_log_s
+        self._ret_keys, self._ret_coords, self._log_s_ret = r_keys, r_coords, r_log_s
+        self._cols_batch = self._batch(g_coords)
+        self._ret_batch = self._batch(r_coords) if r_keys else None
+        self._n_grid = len(g_keys)
         self._tau = tau
         self.arms = self._cols_batch
         self.n_arms = self._n_grid
@@ -646,11 +721,18 @@ class Optimist2(Agent):
         if t == 0:
             idx = np.full(self._n_grid, np.inf)
         else:
-            m, bonus = self.thresholds_and_bonuses()
             s = self._state
-            k = self._n_grid
-            mu = tbh_index(s.dens[:t, :k], s.phi_sum[:t], s.f[:t], m, t, parallel=self.parallel)
-            idx = mu + bonus
+            idx = _fused_index(
+                s.dens,
+                s.phi_sum,
+                s.f,
+                self._log_s,
+                t,
+                self._log_l(t),
+                self.eps,
+                self._c_f,
+                self.parallel,
+            )
         self._cache_t, self._cache_idx = t, idx
         return idx.copy()
 
@@ -672,8 +754,7 @@ class Optimist2(Agent):
         log_row = self._cols_batch.logpdf(th[None, :])[:, 0]
         c = float(log_row[arm])
         row = _scaled_row(log_row, c)
-        if t:
-            s.phi_sum[:t] += s.dens[:t, arm]
+        add_behaviour_column(s.phi_sum, s.dens, arm, t)
         key = self._col_keys[arm]
         self._register_behaviour(key, self._col_coords[arm])
         assert self._beh_batch is not None
@@ -686,6 +767,11 @@ class Optimist2(Agent):
         played = self._batch(self._col_coords[arm : arm + 1])
         neg = -renyi_divergence_matrix(self._cols_batch, played, self.alpha)[:, 0]
         np.logaddexp(self._log_s, neg, out=self._log_s)
+        if self._ret_batch is not None:
+            # retained off-grid points: keep their columns and divergence sums current
+            s.ret[t] = _scaled_row(self._ret_batch.logpdf(th[None, :])[:, 0], c)
+            neg_r = -renyi_divergence_matrix(self._ret_batch, played, self.alpha)[:, 0]
+            np.logaddexp(self._log_s_ret, neg_r, out=self._log_s_ret)
         self._record(arm, p)
         tau = int(tau_schedule(t + 1, self.kappa))
         if tau != self._tau:

@@ -1,0 +1,179 @@
+"""Speed of the agents on the seed's LQG workloads (issue 4, items 2-3).
+
+Usage::
+
+    python benchmarks/bench_agents.py [--quick] [--case NAME] [--seed S]
+
+Prints one JSON line per case::
+
+    {"case", "seconds", "index_terms_per_second", "peak_memory_mb", "reference_seconds",
+     "speedup", ...}
+
+* ``seconds``: wall-clock of one full run (agent + LQG episode simulation), numba compilation
+  excluded (the kernels are compiled, or loaded from numba's cache, in a warm-up before the
+  clock starts; that time is reported separately as ``compile_seconds``).
+* ``index_terms_per_second``: OPTIMIST/OPTIMIST2: (arm, sample) terms of the truncated
+  balance-heuristic sums, ``sum_t K_t * t``; UCB1: ``sum_t K``; GP-UCB: posterior-covariance
+  entries updated, ``sum_t K^2``.
+* ``peak_memory_mb``: peak resident set size of the process running the case (each case
+  runs in its own subprocess; the interpreter with numpy/scipy/numba is about 100-150 MB).
+* ``reference_seconds``: the original public code's time quoted in the issue (5.6 h OPTIMIST,
+  22 h GP-UCB, 4 h OPTIMIST2 d = 2, 39 h OPTIMIST2 d = 4); ``speedup`` = reference / seconds.
+  With ``--quick`` the d = 4 case runs T = 1500 instead of 5000 and reports no speedup
+  (``"quick": true``); the other cases are unchanged.
+
+Workloads: the seed's 1-D LQG (Table 5.1, :meth:`mis_theory.tasks.lqg.LQG.seed_1d`), 100 arms
+with means uniformly on [-1, 1] and std 0.15 (seed Sec. 5.2.1), T = 5000, delta = 0.2.
+OPTIMIST2 d = 2: (mean, log-std) box [-1, 1] x [log 0.15, log 0.2] (std ratio 1.33 <
+sqrt(2)), kappa = 3.  OPTIMIST2 d = 4: a 2-state, 1-action clipped LQG (A = I, B = (1, 0.5)^T,
+Q = 0.9 I, R = 0.9, same gamma, H, noise and boxes), gains in [-1, 0.5]^2 and log-stds in
+[log 0.15, log 0.2]^2, kappa = 4 (tau = 9, 6561 grid points at the end).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import resource
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+REFERENCE_SECONDS = {
+    "optimist_lqg_K100_T5000": 5.6 * 3600,
+    "gpucb_lqg_K100_T5000": 22 * 3600,
+    "ucb1_lqg_K100_T5000": None,
+    "optimist2_lqg_d2_kappa3_T5000": 4 * 3600,
+    "optimist2_lqg_d4_kappa4_T5000": 39 * 3600,
+}
+CASES = list(REFERENCE_SECONDS)
+
+
+def _warm_up() -> float:
+    """Compile (or load from cache) the numba kernels; return the seconds it took."""
+    from mis_theory.agents._kernels import (
+        add_behaviour_column,
+        optimist_index,
+        tbh_index_parallel,
+    )
+
+    t0 = time.perf_counter()
+    dens = np.ones((4, 3))
+    phi = np.ones(4)
+    f = np.ones(4)
+    log_s = np.zeros(3)
+    optimist_index(dens, phi, f, log_s, 4, 2.0, 1.0, 1.0)
+    optimist_index(dens[:, :2], phi, f, log_s[:2], 4, 2.0, 1.0, 1.0)  # OPTIMIST2 layout
+    tbh_index_parallel(dens, phi, f, np.ones(3), 4)
+    add_behaviour_column(phi, dens, 0, 4)
+    return time.perf_counter() - t0
+
+
+def _peak_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def run_case(name: str, quick: bool, seed: int) -> dict:
+    from mis_theory.agents import GPUCB, UCB1, Optimist, Optimist2, run_agent
+    from mis_theory.agents.optimist import diagonal_batch
+    from mis_theory.bounds import tau_schedule
+    from mis_theory.tasks.lqg import LQG
+
+    compile_s = _warm_up()
+    rng = np.random.default_rng(seed)
+    T = 5000
+    extra: dict = {}
+    if name.startswith("optimist2"):
+        if "d2" in name:
+            task = LQG.seed_1d()
+            lo = np.array([-1.0, math.log(0.15)])
+            hi = np.array([1.0, math.log(0.2)])
+            kappa = 3
+        else:
+            task = LQG(
+                np.eye(2),
+                np.array([[1.0], [0.5]]),
+                0.9 * np.eye(2),
+                0.9,
+                gamma=0.99,
+                horizon=20,
+                noise_std=0.1,
+            )
+            lo = np.array([-1.0, -1.0, math.log(0.15), math.log(0.15)])
+            hi = np.array([0.5, 0.5, math.log(0.2), math.log(0.2)])
+            kappa = 4
+            if quick:
+                T = 1500
+                extra["quick"] = True
+        agent = Optimist2(lo, hi, f_inf=task.payoff_bound, kappa=kappa, delta=0.2, horizon=T)
+        d = lo.size
+        terms = sum(int(tau_schedule(t, kappa)) ** d * t for t in range(1, T))
+        extra.update(kappa=kappa, d=d, final_grid=int(tau_schedule(T - 1, kappa)) ** d)
+    else:
+        task = LQG.seed_1d()
+        K = 100
+        arms = diagonal_batch(np.linspace(-1.0, 1.0, K)[:, None], np.full((K, 1), 0.15**2))
+        if name.startswith("optimist"):
+            agent = Optimist(arms, f_inf=task.payoff_bound, delta=0.2, horizon=T)
+            terms = K * T * (T - 1) // 2
+        elif name.startswith("gpucb"):
+            agent = GPUCB(arms, length_scale=1.0, noise_var=0.01, delta=0.2)
+            terms = K * K * T
+        else:
+            agent = UCB1(arms)
+            terms = K * T
+        extra["K"] = K
+    t0 = time.perf_counter()
+    res = run_agent(agent, task.sample_payoff, T, rng)
+    seconds = time.perf_counter() - t0
+    ref = REFERENCE_SECONDS[name]
+    if extra.get("quick"):
+        ref_used = None
+    else:
+        ref_used = ref
+    if isinstance(agent, Optimist2):
+        extra.update(new_columns=agent.n_new_columns, reused_columns=agent.n_reused_columns)
+    return {
+        "case": name,
+        "T": T,
+        "seconds": round(seconds, 3),
+        "index_terms_per_second": float(f"{terms / seconds:.4g}"),
+        "peak_memory_mb": round(_peak_mb(), 1),
+        "reference_seconds": ref_used,
+        "speedup": None if ref_used is None else float(f"{ref_used / seconds:.4g}"),
+        "compile_seconds": round(compile_s, 3),
+        "mean_payoff": round(float(res.payoffs.mean()), 4),
+        **extra,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="d = 4 case with T = 1500")
+    parser.add_argument("--case", choices=CASES, help="run one case in this process")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    if args.case:
+        print(json.dumps(run_case(args.case, args.quick, args.seed)), flush=True)
+        return 0
+    status = 0
+    for name in CASES:
+        cmd = [sys.executable, os.path.abspath(__file__), "--case", name, "--seed", str(args.seed)]
+        if args.quick:
+            cmd.append("--quick")
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode:
+            status = 1
+            err = proc.stderr.strip().splitlines()[-1:] or [""]
+            print(json.dumps({"case": name, "error": err[0]}), flush=True)
+        else:
+            print(proc.stdout.strip(), flush=True)
+    return status
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
