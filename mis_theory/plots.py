@@ -142,9 +142,9 @@ def plot_arm_means(
         for s in np.unique(sig):
             sel = sig == s
             ax.plot(mu[sel], m[sel], ".-", label=rf"$\sigma$ = {s:.4g}")
-        ax.legend()
     k = int(np.argmax(m))
-    ax.plot([mu[k]], [m[k]], "r*", markersize=12, label="best arm")
+    ax.plot([mu[k]], [m[k]], "r*", markersize=12, label=f"best arm (mu = {mu[k]:.4g})")
+    ax.legend()
     ax.set_xlabel(r"hyper-policy mean $\mu$")
     ax.set_ylabel(ylabel)
     ax.set_title("LQG: exact arm means")

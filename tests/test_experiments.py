@@ -335,3 +335,80 @@ def test_invalid_arguments_name_the_field(kwargs, match):
     args = {"agents": AGENTS, "runs": 1, "seed": 0, **kwargs}
     with pytest.raises(ValueError, match=match):
         run_experiment(fake_config(), **args)
+
+
+# ----------------------------------------------------------------------------- LQG validation
+@pytest.fixture(scope="module")
+def small_lqg():
+    from mis_theory.experiments.lqg import lqg_config, make_lqg_bandit
+
+    cfg = lqg_config(arms=12, sigma=0.3, horizon=60)
+    return cfg, make_lqg_bandit(cfg.params)
+
+
+def test_realised_beta_matches_agent_and_an_explicit_mixture(small_lqg):
+    """beta_t(x_t) recomputed from the arms equals (i) the agent's own incremental harmonic
+    bound at every step and (ii) mixture.harmonic_mean_bound on an explicit GaussianMixture of
+    the past behaviours (an independent code path)."""
+    from mis_theory.agents.base import run_agent
+    from mis_theory.bounds import beta_t, log_inv_delta_discrete
+    from mis_theory.distributions import Gaussian, GaussianMixture
+    from mis_theory.experiments.lqg import realised_beta
+    from mis_theory.mixture import harmonic_mean_bound
+
+    cfg, pb = small_lqg
+    agent = pb.make_agent("optimist", cfg.horizon, np.random.default_rng(0))
+    seen: list[float] = []
+    original_select = agent.select
+
+    def spy_select():
+        arm = original_select()
+        if agent.t > 0:
+            seen.append(float(agent.log_renyi_bounds()[arm]))
+        return arm
+
+    agent.select = spy_select
+    env = np.random.default_rng(1)
+    res = run_agent(
+        agent, lambda th, _r: pb.task.sample_payoff(th, env), cfg.horizon, np.random.default_rng(2)
+    )
+    beta, log_d, lid = realised_beta(res.arms, pb.divergences, pb.n_arms, pb.delta, pb.eps)
+    np.testing.assert_allclose(log_d, seen, rtol=1e-12, atol=1e-12)
+    for t in (1, 7, 30, cfg.horizon - 1):
+        past = res.arms[:t]
+        comps = [Gaussian(pb.mus[j], pb.sigmas[j] ** 2) for j in past]
+        mix = GaussianMixture(np.full(t, 1.0 / t), comps)
+        x = res.arms[t]
+        hb = harmonic_mean_bound(Gaussian(pb.mus[x], pb.sigmas[x] ** 2), mix, 1.0 + pb.eps)
+        assert log_d[t - 1] == pytest.approx(hb.D, rel=1e-10, abs=1e-10)
+        assert lid[t - 1] == pytest.approx(
+            2 * np.log(t) + np.log(np.pi**2 * pb.n_arms / (3 * pb.delta))
+        )
+        assert beta[t - 1] == pytest.approx(
+            float(beta_t(np.exp(hb.D), t, log_inv_delta_discrete(t, pb.n_arms, pb.delta), pb.eps)),
+            rel=1e-10,
+        )
+
+
+def test_log10_theorem_excess_matches_bounds_module():
+    from mis_theory.bounds import regret_bound_discrete
+    from mis_theory.experiments.lqg import log10_theorem_excess
+
+    for T, K, log_v, eps in [(100, 10, 3.0, 1.0), (5000, 100, 50.0, 0.5), (2, 2, 0.0, 0.2)]:
+        ref = float(regret_bound_discrete(T, K, 0.2, eps, np.exp(log_v), 1.0, delta0=0.0))
+        assert log10_theorem_excess(T, K, 0.2, eps, log_v, 1.0) == pytest.approx(
+            np.log10(ref), rel=1e-12
+        )
+
+
+def test_validation_flags_a_run_outside_the_bounds(small_lqg):
+    from mis_theory.experiments.lqg import validate_optimist_run
+
+    _cfg, pb = small_lqg
+    arms = np.full(40, int(np.argmin(pb.arm_means)))
+    gaps = pb.best_mean - pb.arm_means[arms]
+    honest = validate_optimist_run(pb, arms, np.cumsum(gaps), theorem_bound=1e9)
+    assert honest["within_theorem"]
+    inflated = validate_optimist_run(pb, arms, np.cumsum(gaps) + 1e6, theorem_bound=1e3)
+    assert not inflated["within_theorem"]
+    assert not inflated["within_data_dependent_all_t"]

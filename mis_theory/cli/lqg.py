@@ -126,7 +126,8 @@ def run(args: argparse.Namespace) -> int:
     agents = _check_args(args)
 
     from mis_theory.experiments import CheckpointMismatchError, run_experiment
-    from mis_theory.experiments.lqg import lqg_config, make_lqg_bandit, write_figures
+    from mis_theory.experiments.lqg import lqg_config, write_figures
+    from mis_theory.experiments.runner import build_problem
 
     config = lqg_config(
         arms=args.arms,
@@ -153,7 +154,7 @@ def run(args: argparse.Namespace) -> int:
         raise CLIError(str(exc), "--out") from None
     figures: dict[str, str] = {}
     if not args.no_figures:
-        figures = write_figures(result, make_lqg_bandit(config.params), args.out)
+        figures = write_figures(result, build_problem(config), args.out)
     summary = result.summary()
     validation = result.validation or {}
     opt = validation.get("optimist")

@@ -53,8 +53,9 @@ class RunRecord:
         Identity of the run.
     arms : ndarray of int64, shape (T,)
         Index of the arm pulled at iterations ``t = 0, ..., T - 1``.
-    mu : ndarray of float64, shape (T,)
-        Exact mean payoff of the arm played at each step (what the regret is computed from).
+    mu : ndarray of float64, shape (T,), or None
+        Exact mean payoff of the arm played at each step, for problems whose arm set changes
+        over time; ``None`` for a fixed arm set (the parent then uses ``arm_means[arms]``).
     payoffs : ndarray of float64, shape (T,)
         Observed payoffs (used for plots only; regret never uses them).
     wall_time_s : float
@@ -66,7 +67,7 @@ class RunRecord:
     agent: str
     run: int
     arms: np.ndarray
-    mu: np.ndarray
+    mu: np.ndarray | None
     payoffs: np.ndarray
     wall_time_s: float
     extras: dict[str, np.ndarray] = field(default_factory=dict)
@@ -157,12 +158,13 @@ def save_record(out_dir: str | os.PathLike[str], record: RunRecord, config_hash:
     arrays: dict[str, np.ndarray] = {
         "arms": np.asarray(record.arms, dtype=np.int64),
         "payoffs": np.asarray(record.payoffs, dtype=np.float64),
-        "mu": np.asarray(record.mu, dtype=np.float64),
         "wall_time_s": np.asarray(record.wall_time_s, dtype=np.float64),
         "config_hash": np.asarray(config_hash),
         "agent": np.asarray(record.agent),
         "run": np.asarray(record.run, dtype=np.int64),
     }
+    if record.mu is not None:
+        arrays["mu"] = np.asarray(record.mu, dtype=np.float64)
     for key, value in record.extras.items():
         arrays[f"extra__{key}"] = np.asarray(value)
     buf = io.BytesIO()
@@ -200,7 +202,7 @@ def load_record(
             agent=str(data["agent"]),
             run=int(data["run"]),
             arms=np.array(data["arms"], dtype=np.int64),
-            mu=np.array(data["mu"], dtype=np.float64),
+            mu=np.array(data["mu"], dtype=np.float64) if "mu" in data.files else None,
             payoffs=np.array(data["payoffs"], dtype=np.float64),
             wall_time_s=float(data["wall_time_s"]),
             extras=extras,

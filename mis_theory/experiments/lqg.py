@@ -43,6 +43,7 @@ from mis_theory.experiments.stats import loglog_slope
 __all__ = [
     "AGENT_NAMES",
     "LQGBandit",
+    "log10_theorem_excess",
     "lqg_config",
     "make_lqg_bandit",
     "realised_beta",
@@ -182,7 +183,10 @@ class LQGBandit:
             self.sigmas = np.full(k, sigma)
             self.rhos = np.log(self.sigmas)
             self.initial_arm = k // 2
-        means = self.task.arm_means(self.mus, self.sigmas)
+        # Interpolation tolerance 1e-8 in payoff units (1e-8 * C_max raw): the regret of a
+        # 5000-pull run then carries at most ~5e-5 of numerical error. (The task's default,
+        # 1e-9 * C_max, did not converge on theta in [-2, -1] at the time of writing.)
+        means = self.task.arm_means(self.mus, self.sigmas, tol=1e-8 * self.task.cost_max)
         self.arm_means: NDArray[np.float64] = np.asarray(means.payoff, dtype=np.float64)
         self.raw_means: NDArray[np.float64] = np.asarray(means.raw_return, dtype=np.float64)
         self.arm_means_error = float(means.error_bound) / self.task.cost_max
@@ -257,7 +261,7 @@ class LQGBandit:
         horizon = int(result.config.horizon)
         T = horizon - 1  # Regret(T) = sum_{t=0}^{T}
         log_v = float(np.max(self.divergences))
-        v_eps = math.exp(log_v) if log_v < 700 else math.inf
+        v_eps = math.exp(log_v) if log_v < 700 else math.inf  # finite but beyond float64
         gaps = self.best_mean - self.arm_means
         max_gap = float(gaps.max())
         out: dict[str, Any] = {
@@ -270,7 +274,8 @@ class LQGBandit:
             "max_gap": max_gap,
             "trivial_bound_T_max_gap": (T + 1) * max_gap,
             "log_v_eps": log_v,
-            "v_eps": v_eps,
+            "v_eps": v_eps if math.isfinite(v_eps) else None,
+            "v_eps_overflows_float64": not math.isfinite(v_eps),
             "v_eps_definition": (
                 "sup over arm pairs of d_{1+eps}(p_x||p_x') = exp(max D); equals the sup of "
                 "Assumption 4.4.1 (harmonic-mean bound <= max over components, attained "
@@ -295,6 +300,7 @@ class LQGBandit:
                 T, self.n_arms, self.delta, self.eps, v_eps, self.f_inf, delta0=delta0
             )
         )
+        log10_thm = log10_theorem_excess(T, self.n_arms, self.delta, self.eps, log_v, self.f_inf)
         runs = []
         for rec, curve in zip(result.records["optimist"], result.regret("optimist"), strict=True):
             runs.append(validate_optimist_run(self, rec.arms, curve, theorem_bound=theorem))
@@ -306,8 +312,11 @@ class LQGBandit:
         out["optimist"] = {
             "theorem": "4.4.1",
             "theorem_bound": theorem,
+            "log10_theorem_bound_minus_delta0": log10_thm,
             "delta0": delta0,
-            "theorem_vacuous": bool(theorem >= (T + 1) * max_gap),
+            "theorem_vacuous": bool(
+                log10_thm >= math.log10((T + 1) * max_gap) if max_gap > 0 else True
+            ),
             "fraction_within_theorem": frac_thm,
             "fraction_within_data_dependent": frac_dd,
             "fraction_within_theorem_realised_v": frac_rv,
@@ -322,6 +331,26 @@ class LQGBandit:
             "runs": runs,
         }
         return out
+
+
+def log10_theorem_excess(
+    T: int, K: int, delta: float, eps: float, log_v_eps: float, f_inf: float
+) -> float:
+    r""":math:`\log_{10}` of the Thm 4.4.1 bound minus :math:`\Delta_0`, in log space.
+
+    .. math::
+        \log_{10}\Bigl(C\,T^{\frac{1}{1+\epsilon}}\bigl[v_\epsilon\,(2\log T
+        + \log\tfrac{\pi^2 K}{3\delta})\bigr]^{\frac{\epsilon}{1+\epsilon}}\Bigr),
+        \quad C = (1+\epsilon)(2\sqrt2 + \tfrac53)\|f\|_\infty,
+
+    finite even when :math:`v_\epsilon` overflows float64 (for instance
+    :math:`\log v_\epsilon = 900`), so that *how* vacuous the bound is can be reported.
+    """
+    a = eps / (1.0 + eps)
+    c = (1.0 + eps) * (2.0 * math.sqrt(2.0) + 5.0 / 3.0) * f_inf
+    log_term = 2.0 * math.log(T) + math.log(math.pi**2 * K / (3.0 * delta))
+    ln = math.log(c) + math.log(T) / (1.0 + eps) + a * (log_v_eps + math.log(log_term))
+    return ln / math.log(10.0)
 
 
 def _mean_or_none(values: list[float | None]) -> float | None:

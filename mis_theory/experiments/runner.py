@@ -41,6 +41,7 @@ from mis_theory.experiments.seeding import agent_key, run_streams
 from mis_theory.experiments.stats import loglog_slope, mean_ci_curve, summarize
 
 __all__ = [
+    "build_problem",
     "ExperimentConfig",
     "ExperimentResult",
     "PlayResult",
@@ -171,8 +172,13 @@ class ExperimentConfig:
 _PROBLEM_CACHE: dict[str, Problem] = {}
 
 
+def build_problem(config: ExperimentConfig) -> Problem:
+    """The problem of ``config``, built once per process and cached (it may hold divergence
+    matrices and exact arm means)."""
+    return _problem(config)
+
+
 def _problem(config: ExperimentConfig) -> Problem:
-    """Build the problem once per process (it may hold divergence matrices, exact means)."""
     key = config.digest()
     problem = _PROBLEM_CACHE.get(key)
     if problem is None:
@@ -195,10 +201,10 @@ def execute_run(config: ExperimentConfig, agent: str, run: int, seed: int) -> Ru
         raise RuntimeError(
             f"problem.play({agent!r}) returned {arms.shape} arms, expected ({config.horizon},)"
         )
-    if result.mu is None:
-        mu = np.asarray(problem.arm_means, dtype=np.float64)[arms]
-    else:
-        mu = np.asarray(result.mu, dtype=np.float64)
+    # For a fixed arm set mu stays None: the parent computes mu = arm_means[arms] from its
+    # own copy of the exact means, so that regret cannot depend on a worker's floating-point
+    # environment (thread counts change BLAS summation order at the 1e-11 level).
+    mu = None if result.mu is None else np.asarray(result.mu, dtype=np.float64)
     return RunRecord(
         agent=agent,
         run=int(run),
@@ -246,7 +252,15 @@ class ExperimentResult:
 
     def regret(self, agent: str) -> NDArray[np.float64]:
         """Cumulative regret curves of ``agent``, shape (runs, horizon)."""
-        return np.stack([cumulative_regret(r.mu, self.best_mean) for r in self.records[agent]])
+        return np.stack(
+            [cumulative_regret(self.mu(r), self.best_mean) for r in self.records[agent]]
+        )
+
+    def mu(self, record: RunRecord) -> NDArray[np.float64]:
+        """Exact mean payoff of the arm played at each step of ``record``."""
+        if record.mu is not None:
+            return np.asarray(record.mu, dtype=np.float64)
+        return self.arm_means[record.arms]
 
     def arms(self, agent: str) -> NDArray[np.int64]:
         """Arms pulled by ``agent``, shape (runs, horizon)."""
@@ -339,10 +353,9 @@ def run_experiment(
         raise ValueError(f"jobs must be a positive integer or -1 (all cores), got {jobs!r}")
     runs, seed = int(runs), int(seed)
 
-    problem = _problem(config)
     chash = config.digest(seed)
     done: dict[tuple[str, int], RunRecord] = {}
-    if out_dir is not None:
+    if out_dir is not None:  # refuse a mismatched directory before any expensive work
         prepare_checkpoint_dir(out_dir, chash, {**config.to_dict(), "seed": seed})
         for agent in agents:
             for run in range(runs):
@@ -376,6 +389,7 @@ def run_experiment(
     finally:
         bar.close()
 
+    problem = _problem(config)
     result = ExperimentResult(
         config=config,
         seed=seed,

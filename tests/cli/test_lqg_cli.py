@@ -161,7 +161,8 @@ def test_learn_std_grid_respects_the_corrected_std_box(tmp_path):
     data = json.loads((out / "results.json").read_text())
     lo, hi = data["validation"]["std_box"]
     assert 1.0 < hi / lo < np.sqrt(2.0)  # sigma_max / sigma_min < sqrt(alpha/(alpha-1)), alpha=2
-    assert data["validation"]["v_eps"] != "inf"
+    # v_eps is finite (the corrected box), though exp(max D) may exceed float64
+    assert np.isfinite(data["validation"]["log_v_eps"])
 
 
 @pytest.mark.parametrize(
