@@ -77,6 +77,9 @@ __all__ = ["LQG", "ArmMeans", "BestArm"]
 
 _TAIL_SIGMAS = 9.0  # Gaussian mass beyond 9 sigma is 2.3e-19: negligible times |J| <= C_max
 _MAX_GH_POINTS = 2_000_000
+# process-wide cache of J(theta) interpolants, keyed by the (frozen) task parameters and the
+# tolerance: tasks with equal parameters share it (a deterministic function of the key)
+_INTERPOLANTS: dict[tuple[Any, ...], PiecewiseChebyshev] = {}
 
 
 @dataclass(frozen=True)
@@ -271,7 +274,6 @@ class LQG:
         self.cost_max = (
             float(step_max * self.discounts.sum()) if math.isfinite(step_max) else math.inf
         )
-        self._cache: dict[tuple[Any, ...], PiecewiseChebyshev] = {}
 
     # ------------------------------------------------------------------ constructors, props
     @classmethod
@@ -645,8 +647,8 @@ class LQG:
 
     def _return_interpolant(self, lo: float, hi: float, tol: float) -> PiecewiseChebyshev:
         """Cached piecewise Chebyshev interpolant of J on a range covering [lo, hi]."""
-        key = ("J", tol)
-        cached = self._cache.get(key)
+        key = (self._scalar_params(), tol)
+        cached = _INTERPOLANTS.get(key)
         if cached is not None and cached.covers(lo, hi):
             return cached
         if cached is not None:
@@ -662,7 +664,9 @@ class LQG:
         interp = PiecewiseChebyshev(
             func, lo, hi, self.theta_breakpoints(), tol=tol, n_min=8, max_piece_width=1.0
         )
-        self._cache[key] = interp
+        if len(_INTERPOLANTS) >= 32:
+            _INTERPOLANTS.pop(next(iter(_INTERPOLANTS)))
+        _INTERPOLANTS[key] = interp
         return interp
 
     # ------------------------------------------------------------------ arm means
