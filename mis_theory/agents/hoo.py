@@ -68,6 +68,12 @@ class HOO(Agent):
     std : array_like, shape (d,) or scalar, optional
         Hyperpolicy standard deviation; with ``None`` :meth:`sample_theta` returns the arm
         itself (a plain :math:`\\mathcal X`-armed bandit).
+    relative_split : bool
+        Compare side lengths relative to the box's own side lengths (default), i.e. split
+        the longest side of the cell *in coordinates normalised to the unit cube*; for a
+        cube this is Remark 3.1.1 exactly.  ``False`` compares absolute lengths (a box like
+        ``[-1, 1] x [0, 20]`` would then be cut along the second axis only until its
+        cells are 2 wide).
     arm_choice : {"random", "centre"}
         Arm played in the selected cell (seed Alg. 3.2 line 6: "possibly at random").
     update : {"all", "path"}
@@ -85,6 +91,7 @@ class HOO(Agent):
         nu1: float = 1.0,
         rho: float | None = None,
         std: ArrayLike | None = None,
+        relative_split: bool = True,
         arm_choice: str = "random",
         update: str = "all",
         capacity: int = 1024,
@@ -118,6 +125,7 @@ class HOO(Agent):
             raise ValueError(f"update must be 'all' or 'path', got {update!r}")
         self.arm_choice = arm_choice
         self.update_mode = update
+        self._side_scale = (b[:, 1] - b[:, 0]) if relative_split else np.ones(self.dim)
         cap = check_positive_int(capacity, "capacity")
         self._lo = np.empty((cap, self.dim))
         self._hi = np.empty((cap, self.dim))
@@ -164,7 +172,7 @@ class HOO(Agent):
     def _split(self, k: int) -> None:
         """Create the two (not yet played) children of node ``k``: halve its longest side."""
         lo, hi = self._lo[k], self._hi[k]
-        axis = int(np.argmax(hi - lo))  # first axis among ties (Remark 3.1.1)
+        axis = int(np.argmax((hi - lo) / self._side_scale))  # first axis on ties (Rem. 3.1.1)
         mid = 0.5 * (lo[axis] + hi[axis])
         hi1, lo2 = hi.copy(), lo.copy()
         hi1[axis], lo2[axis] = mid, mid

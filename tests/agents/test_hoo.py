@@ -64,7 +64,7 @@ def test_b_values_match_independent_recursion():
 
 def test_dyadic_longest_side_split():
     """Every split halves the longest side (first axis on ties), seed Remark 3.1.1."""
-    agent = HOO([[0.0, 4.0], [0.0, 1.0]], arm_choice="centre")
+    agent = HOO([[0.0, 4.0], [0.0, 1.0]], arm_choice="centre", relative_split=False)
     for _ in range(40):
         k = agent.select()
         agent.update(k, agent.sample_theta(k, np.random.default_rng(0)), 0.5)
@@ -86,6 +86,18 @@ def test_dyadic_longest_side_split():
     assert visits.max() == 40
     widths = {tuple(w) for w in np.round(hi - lo, 12)}
     assert {(4.0, 1.0), (2.0, 1.0), (1.0, 1.0), (0.5, 1.0)} <= widths
+
+
+def test_relative_split_alternates_on_a_long_box():
+    """With relative_split (default) the box [-1, 1] x [0, 20] is cut like the unit square."""
+    agent = HOO([[-1.0, 1.0], [0.0, 20.0]], arm_choice="centre")
+    for _ in range(7):
+        k = agent.select()
+        agent.update(k, agent.sample_theta(k, np.random.default_rng(0)), 0.5)
+    c0, c1 = agent._child[0]
+    np.testing.assert_array_equal(agent._hi[c0], [0.0, 20.0])  # first cut: axis 0 (a tie)
+    gc = agent._child[c0, 0]
+    np.testing.assert_array_equal(agent._hi[gc], [0.0, 10.0])  # then axis 1
 
 
 def test_hoo_1d_regret_sublinear():
