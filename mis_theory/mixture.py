@@ -45,6 +45,7 @@ too. We decide the sign of :math:`\min_u\max_k u^\top\Lambda_k u` numerically
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -80,6 +81,7 @@ __all__ = [
 
 _LOG_MAX = 709.0  # exp(709) ~ 8.2e307 < float max
 _LOG_2PI = math.log(2.0 * math.pi)
+_PRUNE = 1e8  # scaled Lemma A.0.1 coefficients above this are held at phi = 0 in the solver
 
 
 def _exp_or_inf(D: float) -> float:
@@ -137,6 +139,9 @@ class VariationalBound:
         The bound at the raw solver output (before the exact block-coordinate polish).
     iterations : int
         Polishing sweeps performed.
+    log_phi, log_psi : ndarray, shape (L, K)
+        Natural logs of ``phi`` and ``psi`` (``-inf`` for zeros); exact where ``phi``/``psi``
+        underflow (entries below 1e-308 occur when divergences exceed ~700 nats).
     """
 
     D: float
@@ -146,6 +151,8 @@ class VariationalBound:
     alpha: float
     solver_D: float = math.nan
     iterations: int = 0
+    log_phi: NDArray[np.float64] | None = field(default=None, repr=False)
+    log_psi: NDArray[np.float64] | None = field(default=None, repr=False)
 
     @property
     def d(self) -> float:
@@ -450,12 +457,17 @@ def _bound_value(
 def _log_normalise(
     v: NDArray[np.float64], log_total: NDArray[np.float64], axis: int
 ) -> NDArray[np.float64]:
+    """``log(total * exp(v) / sum(exp(v)))`` along ``axis``; all ``-inf`` slices stay ``-inf``."""
     m = np.max(v, axis=axis, keepdims=True)
-    m_safe = np.where(np.isfinite(m), m, 0.0)
+    empty = ~np.isfinite(m)
+    m_safe = np.where(empty, 0.0, m)
     s = np.sum(np.exp(v - m_safe), axis=axis, keepdims=True)
-    with np.errstate(divide="ignore"):
-        lse = m_safe + np.log(s)
-    return np.where(np.isfinite(v), v - lse + np.expand_dims(log_total, axis), -np.inf)
+    lse = m_safe + np.log(np.where(empty, 1.0, s))
+    ok = np.isfinite(v) & ~empty
+    tot = np.broadcast_to(np.expand_dims(log_total, axis), v.shape)
+    return np.where(
+        ok, np.where(ok, v, 0.0) - lse + np.where(np.isfinite(tot), tot, 0.0), -np.inf
+    ) + np.where(np.isfinite(tot) | ~ok, 0.0, -np.inf)
 
 
 def _psi_given_phi(
@@ -542,9 +554,9 @@ def _cvx_solve(
         logc = (a - 1.0) * np.where(finite, D, 0.0)
         ref = float(np.min(logc[finite])) if a > 1.0 else float(np.max(logc[finite]))
         shifted = logc - ref  # >= 0 for a > 1, <= 0 for a < 1
-        # Entries whose scaled coefficient exceeds 1e8 are held at phi = 0 in the solver (a
+        # Entries whose scaled coefficient exceeds _PRUNE (1e8) are held at phi = 0 in the solver (a
         # restriction: the bound stays valid); the exact polish below re-opens them.
-        usable = finite & (shifted <= math.log(1e8))
+        usable = finite & (shifted <= math.log(_PRUNE))
         if np.any(~usable):
             cons.append(cp.multiply(phi, (~usable).astype(float)) == 0)
         idx = np.flatnonzero(usable.ravel())
@@ -559,13 +571,23 @@ def _cvx_solve(
             cons.append(cp.PowCone3D(phif, psif, t, a))  # t <= phi^a psi^(1-a)
             obj = cp.Maximize(coef @ t)
     prob = cp.Problem(obj, cons)
-    try:
-        prob.solve(solver=cp.CLARABEL)
-    except cp.error.SolverError:  # pragma: no cover - solver-dependent
+    # cvxpy's "solution may be inaccurate" UserWarning is reported through ``status`` instead;
+    # the returned bound is evaluated exactly at a feasible point either way.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
         try:
-            prob.solve(solver=cp.SCS, eps=1e-9, max_iters=200000)
-        except cp.error.SolverError:
-            return None, "solver_error"
+            prob.solve(
+                solver=cp.CLARABEL,
+                tol_gap_abs=1e-10,
+                tol_gap_rel=1e-10,
+                tol_feas=1e-10,
+                max_iter=400,
+            )
+        except cp.error.SolverError:  # pragma: no cover - solver-dependent
+            try:
+                prob.solve(solver=cp.SCS, eps=1e-9, max_iters=200000)
+            except cp.error.SolverError:
+                return None, "solver_error"
     if phi.value is None:
         return None, str(prob.status)
     return np.asarray(phi.value, dtype=np.float64), str(prob.status)
@@ -688,6 +710,8 @@ def variational_bound(
         alpha=a,
         solver_D=solver_D,
         iterations=sweeps,
+        log_phi=log_phi,
+        log_psi=log_psi,
     )
 
 
@@ -798,10 +822,26 @@ def _mixture_order_finite(p: Gaussian, q: GaussianMixture, a: float) -> bool:
 
 # ----------------------------------------------------------------------------- quadrature
 class _Integrand:
-    """Vectorised log-integrand :math:`\\alpha\\log p + (1-\\alpha)\\log\\Phi` (or KL integrand)."""
+    """Vectorised log-integrand :math:`\alpha\\log p + (1-\alpha)\\log\\Phi` (or KL integrand).
+
+    In d = 1 a pure-Python scalar twin (``scalar``) avoids the per-call array overhead inside
+    ``scipy.integrate.quad`` (about 100x faster per point).
+    """
 
     def __init__(self, p: Gaussian, q: GaussianMixture, a: float) -> None:
         self.p, self.q, self.a = p, q, a
+        if p.dim == 1:
+            self._pm, self._pv = float(p.mean[0]), float(p.variances[0])
+            self._pc = -0.5 * math.log(2.0 * math.pi * self._pv)
+            self._q = [
+                (
+                    float(c.mean[0]),
+                    float(c.variances[0]),
+                    math.log(w) - 0.5 * math.log(2.0 * math.pi * float(c.variances[0])),
+                )
+                for w, c in zip(q.weights, q.components, strict=True)
+                if w > 0
+            ]
 
     def logs(self, x: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return np.asarray(self.p.logpdf(x), dtype=np.float64), np.asarray(
@@ -815,6 +855,12 @@ class _Integrand:
     def kl_f(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         lp, lq = self.logs(x)
         return np.exp(lp) * (lp - lq)
+
+    def scalar_logs(self, x: float) -> tuple[float, float]:
+        lp = self._pc - 0.5 * (x - self._pm) ** 2 / self._pv
+        terms = [c - 0.5 * (x - m) ** 2 / v for m, v, c in self._q]
+        top = max(terms)
+        return lp, top + math.log(math.fsum(math.exp(t - top) for t in terms))
 
 
 def _envelopes(
@@ -932,14 +978,22 @@ def _kl_box(
 
 
 def _integrate_box(
-    fun: Any, lo: NDArray[np.float64], hi: NDArray[np.float64], pts: list[NDArray[np.float64]]
+    fun: Any,
+    lo: NDArray[np.float64],
+    hi: NDArray[np.float64],
+    pts: list[NDArray[np.float64]],
+    scalar: Any = None,
 ) -> tuple[float, float]:
-    """Integrate a vectorised ``fun`` ((n, d) -> (n,)) over a box split at breakpoints."""
+    """Integrate a vectorised ``fun`` ((n, d) -> (n,)) over a box split at breakpoints.
+
+    In d = 1 ``scalar`` (float -> float) is integrated with ``scipy.integrate.quad``.
+    """
     d = lo.shape[0]
     if d == 1:
+        if scalar is None:  # pragma: no cover - all callers pass one
 
-        def scalar(x: float) -> float:
-            return float(fun(np.array([[x]]))[0])
+            def scalar(x: float) -> float:
+                return float(fun(np.array([[x]]))[0])
 
         val, err, *_ = integrate.quad(
             scalar,
@@ -953,28 +1007,70 @@ def _integrate_box(
         )
         return float(val), float(err)
     edges = [np.concatenate([[lo[i]], pts[i], [hi[i]]]) for i in range(d)]
+    mesh_lo = np.meshgrid(*[e[:-1] for e in edges], indexing="ij")
+    mesh_hi = np.meshgrid(*[e[1:] for e in edges], indexing="ij")
+    a_ = np.stack([m.ravel() for m in mesh_lo], axis=1)
+    b_ = np.stack([m.ravel() for m in mesh_hi], axis=1)
+    return _adaptive_tensor_gauss(fun, a_, b_)
 
-    def vec(x: NDArray[np.float64]) -> NDArray[np.float64]:
-        return fun(x)
 
-    cells = []
-    for idx in np.ndindex(*[len(e) - 1 for e in edges]):
-        a_ = np.array([edges[i][idx[i]] for i in range(d)])
-        b_ = np.array([edges[i][idx[i] + 1] for i in range(d)])
-        cells.append((a_, b_))
-    rough = [integrate.cubature(vec, a_, b_, max_subdivisions=0) for a_, b_ in cells]
-    total0 = float(sum(abs(float(r.estimate)) for r in rough))
-    atol = 1e-13 * max(total0, 1e-300) / len(cells)
-    val = err = 0.0
-    for (a_, b_), r in zip(cells, rough, strict=True):
-        if float(r.error) <= atol:
-            val += float(r.estimate)
-            err += float(r.error)
-            continue
-        rr = integrate.cubature(vec, a_, b_, rtol=1e-11, atol=atol, max_subdivisions=4000)
-        val += float(rr.estimate)
-        err += float(rr.error)
-    return val, err
+def _tensor_rule(n: int, d: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    t, w = np.polynomial.legendre.leggauss(n)
+    grids = np.meshgrid(*([t] * d), indexing="ij")
+    T = np.stack([g.ravel() for g in grids], axis=1)
+    W = np.prod(np.stack(np.meshgrid(*([w] * d), indexing="ij"), axis=0).reshape(d, -1), axis=0)
+    return T, W
+
+
+def _adaptive_tensor_gauss(
+    fun: Any,
+    a_: NDArray[np.float64],
+    b_: NDArray[np.float64],
+    rtol: float = 1e-11,
+    max_points: int = 6_000_000,
+) -> tuple[float, float]:
+    r"""Vectorised adaptive cubature over the cells ``[a_i, b_i]`` (arrays (M, d)).
+
+    Each cell gets an 8^d and a 16^d Gauss-Legendre tensor rule; their difference is the cell
+    error. While the summed error exceeds ``rtol * |total|`` the worst cells (those above the
+    mean error share) are split in 2^d and re-evaluated, all cells of a round in one
+    vectorised call of ``fun``. Returns (integral, summed error estimate).
+    """
+    d = a_.shape[1]
+    T8, W8 = _tensor_rule(8, d)
+    T16, W16 = _tensor_rule(16, d)
+    done_val = 0.0
+    done_err = 0.0
+    used = 0
+    while True:
+        half = 0.5 * (b_ - a_)
+        mid = 0.5 * (b_ + a_)
+        vol = np.prod(half, axis=1)
+        x8 = mid[:, None, :] + half[:, None, :] * T8[None, :, :]
+        x16 = mid[:, None, :] + half[:, None, :] * T16[None, :, :]
+        M = a_.shape[0]
+        f8 = fun(x8.reshape(-1, d)).reshape(M, -1)
+        f16 = fun(x16.reshape(-1, d)).reshape(M, -1)
+        used += M * (T8.shape[0] + T16.shape[0])
+        i8 = vol * (f8 @ W8)
+        i16 = vol * (f16 @ W16)
+        err = np.abs(i16 - i8)
+        total = done_val + float(np.sum(i16))
+        tol = rtol * abs(total)
+        if done_err + float(np.sum(err)) <= tol or used >= max_points:
+            return total, done_err + float(np.sum(err))
+        share = tol / max(M, 1)
+        split = err > min(share, float(np.mean(err)))
+        done_val += float(np.sum(i16[~split]))
+        done_err += float(np.sum(err[~split]))
+        a_s, b_s, m_s = a_[split], b_[split], mid[split]
+        new_a, new_b = [], []
+        for corner in np.ndindex(*([2] * d)):
+            c = np.array(corner, dtype=bool)
+            new_a.append(np.where(c, m_s, a_s))
+            new_b.append(np.where(c, b_s, m_s))
+        a_ = np.concatenate(new_a, axis=0)
+        b_ = np.concatenate(new_b, axis=0)
 
 
 def _gauss_hermite(
@@ -1025,8 +1121,9 @@ def renyi_quadrature(
       the maximiser, at offsets :math:`0, \pm2, \pm6` standard deviations, so that narrow
       components (sigma 1e-3 next to sigma 1) are never stepped over.
     * d = 1: ``scipy.integrate.quad`` (QUADPACK qagp, rel. tol 1e-12). d = 2:
-      ``scipy.integrate.cubature`` (adaptive 21-point Gauss-Kronrod product rule) on each cell
-      of the breakpoint grid (``nquad`` was ~100x slower for the same accuracy).
+      a vectorised adaptive tensor Gauss-Legendre cubature (8^2 against 16^2 nodes per cell,
+      worst cells split in four) started on the breakpoint grid; every round is one vectorised
+      call, about 100x faster than ``nquad`` or a ``scipy.integrate.cubature`` call per cell.
       d = 3: Gauss-Hermite tensor grids of 40^3 and 56^3 nodes around a Gaussian fitted to the
       integrand (the widest positive-definite envelope, inflated 1.5x); ``error`` is the
       difference of the two. Its accuracy is that of polynomial approximation of
@@ -1066,7 +1163,12 @@ def renyi_quadrature(
     if a == 1.0:
         if d <= 2:
             lo, hi, pts = _kl_box(p, q)
-            val, err = _integrate_box(f.kl_f, lo, hi, pts)
+
+            def kl_scalar(x: float) -> float:
+                lp, lq = f.scalar_logs(x)
+                return math.exp(lp) * (lp - lq)
+
+            val, err = _integrate_box(f.kl_f, lo, hi, pts, kl_scalar if d == 1 else None)
             return QuadratureResult(
                 D=max(val, 0.0), error=err, method="quad" if d == 1 else "cubature", alpha=a
             )
@@ -1091,7 +1193,11 @@ def renyi_quadrature(
         def scaled(x: NDArray[np.float64]) -> NDArray[np.float64]:
             return np.exp(np.minimum(f.log_f(x) - c, 700.0))
 
-        val, err = _integrate_box(scaled, lo, hi, pts)
+        def scaled_scalar(x: float) -> float:
+            lp, lq = f.scalar_logs(x)
+            return math.exp(min(a * lp + (1.0 - a) * lq - c, 700.0))
+
+        val, err = _integrate_box(scaled, lo, hi, pts, scaled_scalar if d == 1 else None)
         if not val > 0:  # pragma: no cover - defensive
             raise RuntimeError("quadrature returned a non-positive integral")
         log_I = c + math.log(val)

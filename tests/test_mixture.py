@@ -1,0 +1,513 @@
+"""Tests for mis_theory.mixture: bounds, quadrature, Monte Carlo and ESS estimates.
+
+Every value is checked against an independent computation: mpmath.quad at 40 digits,
+scipy.integrate on an independently written integrand, Monte Carlo with a stated tolerance,
+or brute-force search over the feasible set of Lemma A.0.1.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import warnings
+
+import mpmath as mp
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import integrate, stats
+
+from mis_theory.distributions import Gaussian, GaussianMixture
+from mis_theory.mixture import (
+    ess_divergence_estimate,
+    harmonic_mean_bound,
+    log_harmonic_mean_bound,
+    mixture_harmonic_bound,
+    mixture_renyi_finite,
+    renyi_monte_carlo,
+    renyi_quadrature,
+    variational_bound,
+)
+from mis_theory.renyi import renyi_divergence
+
+ALPHAS = [0.3, 0.7, 1.0, 1.5, 2.0, 3.0]
+
+
+@contextlib.contextmanager
+def _no_warnings():
+    """Turn every warning (RuntimeWarning, IntegrationWarning, ...) into an error."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        yield
+
+
+# ----------------------------------------------------------------------------- strategies
+@st.composite
+def mixtures_1d(draw, max_k: int = 3):
+    k = draw(st.integers(1, max_k))
+    means = [draw(st.floats(-2.0, 2.0)) for _ in range(k)]
+    sds = [draw(st.floats(0.3, 2.0)) for _ in range(k)]
+    raw = np.array([draw(st.floats(0.1, 1.0)) for _ in range(k)])
+    w = raw / raw.sum()
+    return GaussianMixture(w, [Gaussian(m, s * s) for m, s in zip(means, sds, strict=True)])
+
+
+@st.composite
+def gaussians_1d(draw):
+    return Gaussian(draw(st.floats(-2.0, 2.0)), draw(st.floats(0.3, 1.5)) ** 2)
+
+
+@st.composite
+def gaussians_2d(draw):
+    m = [draw(st.floats(-1.5, 1.5)) for _ in range(2)]
+    s1, s2 = draw(st.floats(0.4, 1.5)), draw(st.floats(0.4, 1.5))
+    r = draw(st.floats(-0.6, 0.6))
+    cov = [[s1 * s1, r * s1 * s2], [r * s1 * s2, s2 * s2]]
+    return Gaussian(m, cov)
+
+
+# ----------------------------------------------------------------------------- harmonic bound
+def test_log_harmonic_mean_bound_matches_direct_formula():
+    """-logsumexp(log w - D) equals 1/sum(w/d) computed directly (moderate values) and
+    with mpmath (values where exp(-D) underflows in double precision)."""
+    D = np.array([[0.1, 0.7, 2.0], [3.0, 0.2, 0.05]])
+    w = np.array([0.2, 0.5, 0.3])
+    direct = np.log(1.0 / np.sum(w / np.exp(D), axis=1))
+    np.testing.assert_allclose(log_harmonic_mean_bound(D, w), direct, rtol=1e-14)
+    big = np.array([800.0, 900.0, 1200.0])
+    mp.mp.dps = 40
+    ref = -mp.log(sum(mp.mpf(wi) * mp.exp(-mp.mpf(di)) for wi, di in zip(w, big, strict=True)))
+    assert abs(float(log_harmonic_mean_bound(big, w)) - float(ref)) < 1e-12
+
+
+def test_log_harmonic_mean_bound_infinite_entries():
+    with _no_warnings():
+        out = log_harmonic_mean_bound(np.array([[np.inf, np.inf], [np.inf, 1.0]]), [0.4, 0.6])
+    assert out[0] == np.inf
+    assert out[1] == pytest.approx(1.0 - math.log(0.6), rel=1e-14)
+    # zero weights are ignored, even against an infinite divergence
+    assert float(log_harmonic_mean_bound([np.inf, 0.5], [0.0, 1.0])) == pytest.approx(0.5)
+
+
+def test_harmonic_bound_single_component_is_exact():
+    p, q = Gaussian([0.2, -0.1], [1.0, 0.5]), Gaussian([0.0, 0.3], [1.3, 0.9])
+    for a in ALPHAS:
+        assert harmonic_mean_bound(p, q, a).D == pytest.approx(renyi_divergence(p, q, a), rel=1e-14)
+
+
+@settings(max_examples=20)
+@given(p=gaussians_1d(), q=mixtures_1d(), alpha=st.sampled_from(ALPHAS))
+def test_harmonic_ge_quadrature_ge_zero_1d(p, q, alpha):
+    """Thm 5.1.1 (and its extension to alpha in (0, 1)): bound >= quadrature >= 0."""
+    with _no_warnings():
+        h = harmonic_mean_bound(p, q, alpha)
+        r = renyi_quadrature(p, q, alpha)
+    assert r.D >= 0.0
+    if math.isinf(r.D):
+        assert math.isinf(h.D)
+        return
+    assert r.error < 1e-8
+    assert h.D >= r.D - 1e-9 - r.error
+    v = variational_bound(p, q, alpha)  # one-component target: equals the harmonic bound
+    if math.isfinite(h.D):
+        assert v.D == pytest.approx(h.D, rel=1e-9, abs=1e-11)
+
+
+@settings(max_examples=6)
+@given(
+    p=gaussians_2d(),
+    q1=gaussians_2d(),
+    q2=gaussians_2d(),
+    w=st.floats(0.2, 0.8),
+    alpha=st.sampled_from([0.5, 1.0, 2.0]),
+)
+def test_harmonic_ge_quadrature_2d(p, q1, q2, w, alpha):
+    q = GaussianMixture([w, 1.0 - w], [q1, q2])
+    with _no_warnings():
+        h = harmonic_mean_bound(p, q, alpha)
+        r = renyi_quadrature(p, q, alpha)
+    assert r.D >= 0.0
+    if math.isfinite(r.D):
+        assert r.error < 1e-8
+        assert h.D >= r.D - 1e-9
+
+
+def test_harmonic_bound_high_dimension_no_overflow():
+    """d = 50: the bound stays finite when every d_k overflows a double, and it matches an
+    mpmath evaluation of 1/sum(beta_k/d_k); it also lies above a Monte-Carlo estimate."""
+    rng = np.random.default_rng(3)
+    d = 50
+    p = Gaussian(np.zeros(d), np.full(d, 1.0))
+    comps = [Gaussian(rng.normal(0.0, 6.0, d), np.full(d, 1.2)) for _ in range(4)]
+    w = np.array([0.1, 0.2, 0.3, 0.4])
+    q = GaussianMixture(w, comps)
+    with _no_warnings():
+        h = harmonic_mean_bound(p, q, 2.0)
+    assert np.all(h.component_D > 709)  # exp overflows
+    mp.mp.dps = 30
+    ref = -mp.log(
+        sum(
+            mp.mpf(wi) * mp.exp(-mp.mpf(float(dk))) for wi, dk in zip(w, h.component_D, strict=True)
+        )
+    )
+    assert h.D == pytest.approx(float(ref), rel=1e-13)
+    assert h.d == math.inf
+    # a near pair in d = 50: bound above the Monte-Carlo interval's lower end
+    q2 = GaussianMixture(
+        [0.5, 0.5],
+        [Gaussian(np.full(d, 0.05), np.full(d, 1.1)), Gaussian(np.full(d, -0.05), np.full(d, 1.0))],
+    )
+    b = harmonic_mean_bound(p, q2, 2.0)
+    m = renyi_monte_carlo(p, q2, 2.0, 20000, np.random.default_rng(0), confidence=0.999)
+    assert m.variance_finite
+    assert b.D >= m.ci[0]
+
+
+# ----------------------------------------------------------------------------- quadrature
+def _mp_D(p_mu, p_var, w, mus, vars_, alpha, dps):
+    mp.mp.dps = dps
+
+    def N(x, m, v):
+        return mp.exp(-((x - m) ** 2) / (2 * v)) / mp.sqrt(2 * mp.pi * v)
+
+    a = mp.mpf(alpha)
+
+    def f(x):
+        phi = sum(
+            mp.mpf(wk) * N(x, mp.mpf(mk), mp.mpf(vk))
+            for wk, mk, vk in zip(w, mus, vars_, strict=True)
+        )
+        return N(x, mp.mpf(p_mu), mp.mpf(p_var)) ** a * phi ** (1 - a)
+
+    pts = sorted({p_mu, *mus})
+    I = mp.quad(f, [-mp.inf, *[mp.mpf(t) for t in pts], mp.inf])
+    return mp.log(I) / (a - 1)
+
+
+def test_quadrature_agrees_with_mpmath():
+    """1-D reference at 40 digits (mpmath.quad, checked against 50 digits to 1e-30); our
+    double-precision quadrature agrees to 1e-12 and within its own error estimate."""
+    case = (0.3, 0.8, [0.25, 0.75], [-1.0, 1.2], [1.5, 0.6])
+    for alpha in (0.5, 2.0, 3.5):
+        ref40 = _mp_D(*case, alpha, 40)
+        if alpha == 2.0:
+            assert abs(ref40 - _mp_D(*case, alpha, 50)) < mp.mpf("1e-30")
+        p = Gaussian(case[0], case[1])
+        q = GaussianMixture(
+            case[2], [Gaussian(m, v) for m, v in zip(case[3], case[4], strict=True)]
+        )
+        r = renyi_quadrature(p, q, alpha)
+        diff = abs(r.D - float(ref40))
+        assert diff < 1e-12
+        assert diff <= 10 * r.error + 1e-15
+
+
+def test_quadrature_extreme_scales():
+    """sigma 1e-3 against sigma 1 (and a 1e-3 component far away): no overflow, no warning,
+    1-D against mpmath and 2-D against the product structure."""
+    p = Gaussian(0.0, 1e-6)
+    q = GaussianMixture([0.5, 0.5], [Gaussian(0.0, 1.0), Gaussian(3.0, 1e-6)])
+    for alpha in (0.5, 2.0):
+        with _no_warnings():
+            r = renyi_quadrature(p, q, alpha)
+            h = harmonic_mean_bound(p, q, alpha)
+        ref = _mp_D(0.0, 1e-6, [0.5, 0.5], [0.0, 3.0], [1.0, 1e-6], alpha, 30)
+        assert r.D == pytest.approx(float(ref), rel=1e-10)
+        assert h.D >= r.D - 1e-10
+    # the narrow component sits on the target: quadrature must not step over it
+    p2 = Gaussian(0.0, 1.0)
+    q2 = GaussianMixture([0.5, 0.5], [Gaussian(0.0, 1e-6), Gaussian(0.5, 1.0)])
+    with _no_warnings():
+        r2 = renyi_quadrature(p2, q2, 0.5)
+    ref2 = _mp_D(0.0, 1.0, [0.5, 0.5], [0.0, 0.5], [1e-6, 1.0], 0.5, 30)
+    assert r2.D == pytest.approx(float(ref2), rel=1e-9)
+    # 2-D, diagonal: a product of 1-D quantities only when the mixture has one component
+    p3 = Gaussian([0.0, 0.0], [1e-6, 1.0])
+    q3 = Gaussian([1e-3, 0.5], [2e-6, 1.5])
+    with _no_warnings():
+        r3 = renyi_quadrature(p3, GaussianMixture([1.0], [q3]), 2.0)
+    assert r3.D == pytest.approx(renyi_divergence(p3, q3, 2.0), rel=1e-9)
+
+
+def test_quadrature_infinite_cases_without_warnings():
+    # 1-D: the target is wider than sqrt(alpha/(alpha-1)) times every component
+    p = Gaussian(0.0, 4.0)
+    q = GaussianMixture([0.5, 0.5], [Gaussian(0.0, 1.0), Gaussian(1.0, 1.5)])
+    with _no_warnings():
+        assert renyi_quadrature(p, q, 2.0).D == math.inf
+        assert renyi_quadrature(p, q, 2.0).d == math.inf
+        assert harmonic_mean_bound(p, q, 2.0).D == math.inf
+        assert variational_bound(p, q, 2.0).D == math.inf
+        m = renyi_monte_carlo(p, q, 2.0, 100, np.random.default_rng(0))
+    assert m.D == math.inf and not m.variance_finite
+    assert not mixture_renyi_finite(p, q, 2.0)
+    # boundary of the 1-D criterion: sigma_P^2 = alpha/(alpha-1) sigma_Q^2 is infinite
+    assert not mixture_renyi_finite(Gaussian(0.0, 2.0), Gaussian(0.0, 1.0), 2.0)
+    assert mixture_renyi_finite(Gaussian(0.0, 1.99), Gaussian(0.0, 1.0), 2.0)
+
+
+def _exotic():
+    vs = [np.array([math.cos(t), math.sin(t)]) for t in (0.0, math.pi / 3, 2 * math.pi / 3)]
+    comps = []
+    for v in vs:
+        prec = np.eye(2) + 3.0 * np.outer(v, v)
+        comps.append(Gaussian([0.0, 0.0], np.linalg.solve(prec, np.eye(2))))
+    return Gaussian.standard(2), GaussianMixture([1 / 3] * 3, comps)
+
+
+def test_mixture_finite_although_every_component_is_infinite():
+    """Module docstring counterexample: in d = 2 every D_2(P||Q_k) is infinite (harmonic
+    bound inf) yet D_2(P||Phi) is finite. The value is checked against an independent polar
+    quadrature (scipy.quad in r inside scipy.quad in theta)."""
+    p, q = _exotic()
+    assert all(math.isinf(renyi_divergence(p, qk, 2.0)) for qk in q.components)
+    assert harmonic_mean_bound(p, q, 2.0).D == math.inf
+    assert mixture_renyi_finite(p, q, 2.0)
+    r = renyi_quadrature(p, q, 2.0)
+    assert math.isfinite(r.D)
+
+    precs = [np.linalg.inv(c.cov) for c in q.components]  # test-side only
+    half_logdets = [0.5 * math.log(np.linalg.det(P)) for P in precs]
+    log2pi = math.log(2 * math.pi)
+
+    def inner(th):
+        u = np.array([math.cos(th), math.sin(th)])
+        quad_k = [float(u @ P @ u) for P in precs]
+
+        def ray(rr):
+            r2 = rr * rr
+            comps = [
+                math.log(1 / 3) - 0.5 * a * r2 - log2pi + h
+                for a, h in zip(quad_k, half_logdets, strict=True)
+            ]
+            top = max(comps)
+            logphi = top + math.log(sum(math.exp(c - top) for c in comps))
+            return math.exp(-r2 - 2 * log2pi - logphi) * rr
+
+        return integrate.quad(ray, 0.0, np.inf, epsrel=1e-11, limit=200)[0]
+
+    cuts = [k * math.pi / 6 for k in range(1, 12)]
+    I = integrate.quad(inner, 0.0, 2 * math.pi, epsrel=1e-10, limit=200, points=cuts)[0]
+    assert r.D == pytest.approx(math.log(I), rel=1e-7)
+
+
+def test_mixture_finite_1d_matches_widest_component():
+    q = GaussianMixture([0.5, 0.5], [Gaussian(0.0, 0.5), Gaussian(2.0, 1.0)])
+    for var_p in (1.5, 1.99, 2.01, 3.0):
+        p = Gaussian(0.3, var_p)
+        expect = 2.0 * 1.0 - var_p > 0  # alpha Sigma_widest + (1 - alpha) Sigma_P > 0 at alpha 2
+        assert mixture_renyi_finite(p, q, 2.0) is expect
+
+
+def test_gauss_hermite_3d_against_monte_carlo():
+    """d = 3 Gauss-Hermite reference against a 2e5-sample Monte-Carlo 99.9% interval
+    (false alarm about 1e-3 per alpha under the CLT; the MC variance is finite here)."""
+    p = Gaussian([0.0, 0.5, 0.0], [1.0, 0.8, 1.2])
+    q = GaussianMixture(
+        [0.4, 0.6], [Gaussian([0, 0, 0], [1.5, 1.0, 1.0]), Gaussian([1, 1, 0], [0.9, 0.8, 1.3])]
+    )
+    for alpha, seed in ((0.5, 11), (2.0, 12)):
+        r = renyi_quadrature(p, q, alpha)
+        assert r.method == "gauss-hermite"
+        assert r.error < 1e-7
+        m = renyi_monte_carlo(p, q, alpha, 200_000, np.random.default_rng(seed), confidence=0.999)
+        assert m.variance_finite
+        assert m.ci[0] <= r.D <= m.ci[1]
+        assert harmonic_mean_bound(p, q, alpha).D >= r.D
+
+
+# ----------------------------------------------------------------------------- variational
+def test_variational_single_target_equals_harmonic_and_a71():
+    p = Gaussian(0.3, 1.0)
+    q = GaussianMixture(
+        [0.3, 0.5, 0.2], [Gaussian(0.0, 1.5), Gaussian(2.0, 0.8), Gaussian(-1.0, 1.2)]
+    )
+    for alpha in (0.5, 1.0, 2.0, 3.0):
+        v = variational_bound(p, q, alpha)
+        h = harmonic_mean_bound(p, q, alpha)
+        assert v.status == "optimal"
+        assert v.D == pytest.approx(h.D, rel=1e-12)
+        if alpha <= 2.0:  # no coefficient pruned: the cvxpy solution itself is optimal
+            assert v.solver_D == pytest.approx(h.D, rel=1e-8)
+        else:  # c_2/c_1 = 2.3e9 > 1e8 is held at phi = 0 by the solver; polish re-opens it
+            assert h.D <= v.solver_D <= h.D + 1e-4
+        Dk = h.component_D
+        a71 = q.weights * np.exp(-Dk) / np.sum(q.weights * np.exp(-Dk))
+        np.testing.assert_allclose(v.phi[0], a71, rtol=1e-9)
+        np.testing.assert_allclose(v.psi[0], q.weights, rtol=1e-12)
+
+
+def _lemma_value(D, alpha, log_phi, log_psi):
+    """Direct (test-side, mpmath) evaluation of the Lemma A.0.1 right-hand side, in nats,
+    from log phi and log psi; terms with phi = 0 vanish (whatever c or psi)."""
+    mp.mp.dps = 30
+    a = mp.mpf(alpha)
+    terms = []
+    for dl, fl, sl in zip(np.ravel(D), np.ravel(log_phi), np.ravel(log_psi), strict=True):
+        if fl == -np.inf:
+            continue
+        f, g, dd = mp.mpf(float(fl)), mp.mpf(float(sl)), mp.mpf(float(dl))
+        if alpha == 1.0:
+            terms.append(mp.exp(f) * (dd + f - g))
+        else:
+            terms.append(mp.exp((a - 1) * dd + a * f + (1 - a) * g))
+    if alpha == 1.0:
+        return float(mp.fsum(terms))
+    return float(mp.log(mp.fsum(terms)) / (a - 1))
+
+
+def test_variational_mixture_target_sandwich_and_optimality():
+    """quadrature <= variational <= convexity+harmonic bound, and no random feasible
+    (phi, psi) of the Lemma beats the returned optimum (500 Dirichlet draws)."""
+    psi_mix = GaussianMixture([0.5, 0.5], [Gaussian(0.0, 1.0), Gaussian(1.0, 0.5)])
+    q = GaussianMixture([0.3, 0.7], [Gaussian(0.0, 1.5), Gaussian(2.0, 0.8)])
+    rng = np.random.default_rng(5)
+    for alpha in (0.5, 1.0, 2.0):
+        v = variational_bound(psi_mix, q, alpha)
+
+        def f(x, a=alpha):
+            psi = 0.5 * stats.norm.pdf(x, 0, 1) + 0.5 * stats.norm.pdf(x, 1, math.sqrt(0.5))
+            phi = 0.3 * stats.norm.pdf(x, 0, math.sqrt(1.5)) + 0.7 * stats.norm.pdf(
+                x, 2, math.sqrt(0.8)
+            )
+            if a == 1.0:
+                return psi * math.log(psi / phi) if psi > 0 else 0.0
+            return psi**a * phi ** (1 - a)
+
+        I = integrate.quad(f, -30, 30, points=[0, 1, 2], epsabs=0, epsrel=1e-12, limit=500)[0]
+        true = I if alpha == 1.0 else math.log(I) / (alpha - 1)
+        assert true <= v.D + 1e-12
+        assert v.D <= mixture_harmonic_bound(psi_mix, q, alpha) + 1e-12
+        np.testing.assert_allclose(v.phi.sum(axis=1), psi_mix.weights, rtol=1e-12)
+        np.testing.assert_allclose(v.psi.sum(axis=0), q.weights, rtol=1e-12)
+        D = np.array(
+            [[renyi_divergence(pl, qk, alpha) for qk in q.components] for pl in psi_mix.components]
+        )
+        assert _lemma_value(D, alpha, v.log_phi, v.log_psi) == pytest.approx(v.D, rel=1e-10)
+        for _ in range(500):
+            phi = rng.dirichlet(np.ones(2), size=2) * psi_mix.weights[:, None]
+            psi = rng.dirichlet(np.ones(2), size=2).T * q.weights[None, :]
+            assert _lemma_value(D, alpha, np.log(phi), np.log(psi)) >= v.D - 1e-9
+
+
+def test_variational_huge_and_infinite_coefficients():
+    """c_lk spanning 1e-300 .. inf: the log-space scaling keeps the solver sane."""
+    psi_mix = GaussianMixture([0.5, 0.5], [Gaussian(0.0, 1.0), Gaussian(40.0, 1.0)])
+    q = GaussianMixture(
+        [0.5, 0.5], [Gaussian(0.0, 1.0), Gaussian(40.0, 0.3)]
+    )  # D(P_2||Q_2) = inf at alpha 2
+    with _no_warnings():
+        v = variational_bound(psi_mix, q, 2.0)
+    D = np.array(
+        [[renyi_divergence(pl, qk, 2.0) for qk in q.components] for pl in psi_mix.components]
+    )
+    assert math.isinf(D[1, 1]) and D[1, 0] > 700
+    assert math.isfinite(v.D)
+    assert v.phi[1, 1] == 0.0
+    # the only finite route for P_2 is Q_1, so the bound must be at least ~D[1,0]/2 nats
+    assert v.D <= mixture_harmonic_bound(psi_mix, q, 2.0) + 1e-9
+    assert v.D == pytest.approx(_lemma_value(D, 2.0, v.log_phi, v.log_psi), rel=1e-12)
+    # P_2 = N(40, 1) can only use Q_1 = N(0, 1), D_2 = 1600: the bound is 1600 - log 2 + O(1e-9)
+    assert v.D == pytest.approx(1600.0 - math.log(2.0), abs=1e-6)
+
+
+# ----------------------------------------------------------------------------- Monte Carlo
+def test_monte_carlo_ci_coverage():
+    """200 seeds, n = 4000, nominal 95% interval against the quadrature value, two orders.
+    We require at least 177 covers per order: under nominal coverage
+    P(Bin(200, 0.95) < 177) = 7.2e-5 (1.0e-3 even at a true coverage of 0.94), so the
+    false-alarm probability is <= 1.5e-4 for the test; a true coverage of 0.85 is caught with
+    probability 0.90 per order."""
+    p = Gaussian(0.3, 1.0)
+    q = GaussianMixture([0.3, 0.7], [Gaussian(0.0, 1.5), Gaussian(2.0, 0.8)])
+    assert stats.binom.cdf(176, 200, 0.95) < 1e-4
+    assert stats.binom.sf(176, 200, 0.85) < 0.1
+    seeds = np.random.SeedSequence(2024).spawn(200)
+    for alpha in (0.4, 2.0):
+        ref = renyi_quadrature(p, q, alpha).D
+        covers = 0
+        for s in seeds:
+            m = renyi_monte_carlo(p, q, alpha, 4000, np.random.default_rng(s))
+            covers += m.ci[0] <= ref <= m.ci[1]
+        assert m.variance_finite
+        assert covers >= 177, (alpha, covers)
+
+
+def test_monte_carlo_deterministic_and_kl():
+    p = Gaussian([0.0, 0.2], [1.0, 0.7])
+    q = GaussianMixture(
+        [0.5, 0.5], [Gaussian([0.0, 0.0], [1.2, 1.0]), Gaussian([1.0, 0.0], [1.0, 1.0])]
+    )
+    a = renyi_monte_carlo(p, q, 2.0, 500, np.random.default_rng(9))
+    b = renyi_monte_carlo(p, q, 2.0, 500, np.random.default_rng(9))
+    assert a == b
+    e1 = ess_divergence_estimate(p, q, 500, np.random.default_rng(9))
+    e2 = ess_divergence_estimate(p, q, 500, np.random.default_rng(9))
+    assert e1 == e2
+    m = renyi_monte_carlo(p, q, 1.0, 100_000, np.random.default_rng(4), confidence=0.999)
+    r = renyi_quadrature(p, q, 1.0)
+    assert m.ci[0] <= r.D <= m.ci[1]  # false alarm ~1e-3 (CLT)
+
+
+def test_monte_carlo_variance_flag():
+    """Var[(p/q)^(alpha-1)] under P is finite iff (2a-1) s_q^2 + (2-2a) s_p^2 > 0."""
+    q = Gaussian(0.0, 1.0)
+    m1 = renyi_monte_carlo(Gaussian(0.0, 1.4), q, 2.0, 100, np.random.default_rng(0))
+    m2 = renyi_monte_carlo(Gaussian(0.0, 1.6), q, 2.0, 100, np.random.default_rng(0))
+    assert m1.variance_finite and not m2.variance_finite
+    assert math.isfinite(m2.D)
+
+
+# ----------------------------------------------------------------------------- ESS
+def test_ess_estimate_is_unreliable():
+    """Seed Sec. 5.5 reports d_2 = t/ESS as useless; measured: for P = N(3, 1),
+    Phi = N(0, 1) (true d_2 = e^9 = 8103) the median over 100 seeds at n = 1000 is below
+    100 (two orders of magnitude low), and the estimate can never exceed n."""
+    p, q = Gaussian(3.0, 1.0), Gaussian(0.0, 1.0)
+    true = math.exp(renyi_divergence(p, q, 2.0))
+    assert true == pytest.approx(math.exp(9.0), rel=1e-12)
+    ests = [ess_divergence_estimate(p, q, 1000, np.random.default_rng(s)).d for s in range(100)]
+    assert max(ests) <= 1000 + 1e-9
+    assert np.median(ests) < true / 80
+    # and it is consistent for a close pair: d_2 = e^{0.01}; 2e5 samples within 1%
+    e = ess_divergence_estimate(Gaussian(0.1, 1.0), q, 200_000, np.random.default_rng(1))
+    assert e.consistent and e.variance_finite
+    assert e.d == pytest.approx(math.exp(0.01), rel=0.01)
+
+
+# ----------------------------------------------------------------------------- validation
+def test_input_validation():
+    p = Gaussian(0.0, 1.0)
+    q = GaussianMixture([0.5, 0.5], [Gaussian(0.0, 1.0), Gaussian(1.0, 1.0)])
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="alpha"):
+            harmonic_mean_bound(p, q, bad)
+        with pytest.raises(ValueError, match="alpha"):
+            renyi_quadrature(p, q, bad)
+    with pytest.raises(ValueError, match="dimension"):
+        harmonic_mean_bound(Gaussian([0.0, 0.0], [1.0, 1.0]), q, 2.0)
+    with pytest.raises(ValueError, match="dimension"):
+        variational_bound(p, Gaussian([0.0, 0.0], [1.0, 1.0]), 2.0)
+    with pytest.raises(ValueError, match="empty"):
+        GaussianMixture([], [])
+    with pytest.raises(ValueError, match="sum to 1"):
+        GaussianMixture([0.5, 0.6], [Gaussian(0.0, 1.0), Gaussian(1.0, 1.0)])
+    with pytest.raises(ValueError, match="sum to 1"):
+        log_harmonic_mean_bound([0.1, 0.2], [0.5, 0.6])
+    with pytest.raises(ValueError, match="NaN"):
+        log_harmonic_mean_bound([0.1, float("nan")], [0.5, 0.5])
+    with pytest.raises(ValueError, match="empty"):
+        log_harmonic_mean_bound(np.zeros((2, 0)), np.zeros(0))
+    with pytest.raises(TypeError, match="mixture"):
+        harmonic_mean_bound(p, [0.5, 0.5], 2.0)
+    with pytest.raises(TypeError, match="Gaussian"):
+        renyi_quadrature(q, q, 2.0)
+    with pytest.raises(ValueError, match="d <= 3"):
+        renyi_quadrature(Gaussian.standard(4), Gaussian.standard(4), 2.0)
+    with pytest.raises(ValueError, match="n"):
+        renyi_monte_carlo(p, q, 2.0, 1, np.random.default_rng(0))
+    with pytest.raises(TypeError, match="Generator"):
+        renyi_monte_carlo(p, q, 2.0, 10, 0)
+    with pytest.raises(ValueError, match="confidence"):
+        renyi_monte_carlo(p, q, 2.0, 10, np.random.default_rng(0), confidence=1.5)
