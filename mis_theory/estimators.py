@@ -26,7 +26,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.special import logsumexp
 
 __all__ = [
     "importance_sampling",
@@ -104,14 +103,30 @@ def _broadcast(arrays: dict[str, NDArray[np.float64]]) -> tuple[NDArray[np.float
         ) from exc
 
 
+def _logsumexp(x: NDArray[np.float64], axis: int = -1) -> NDArray[np.float64]:
+    """``log(sum(exp(x), axis))`` for real ``x`` (``-inf`` entries allowed), without warnings.
+
+    A plain-numpy version of :func:`scipy.special.logsumexp` (whose array-API dispatch costs
+    ~0.3 ms per call, which dominates small OPTIMIST index updates).
+    """
+    m = np.max(x, axis=axis, keepdims=True)
+    m = np.where(np.isfinite(m), m, 0.0)
+    s = np.sum(np.exp(x - m), axis=axis)
+    with np.errstate(divide="ignore"):
+        return np.log(s) + np.squeeze(m, axis=axis)
+
+
 def _weighted_mean(log_w: NDArray[np.float64], f: NDArray[np.float64], scale: float) -> Any:
     """Return ``scale * sum_i exp(log_w[..., i]) * f[..., i]`` stably (log-sum-exp shift)."""
     m = np.max(log_w, axis=-1, keepdims=True)
     m = np.where(np.isfinite(m), m, 0.0)
     s = np.sum(np.exp(log_w - m) * f, axis=-1) * scale
-    with np.errstate(over="ignore"):
-        big = np.exp(m[..., 0])
-        out = np.where(s == 0.0, 0.0, s * big)
+    m = m[..., 0]
+    direct = s * np.exp(np.minimum(m, 700.0))
+    with np.errstate(divide="ignore", over="ignore"):
+        # exp(m) alone may overflow while the product is representable: combine the logs
+        via_log = np.sign(s) * np.exp(np.log(np.abs(s)) + m)
+    out = np.where(m < 700.0, direct, via_log)
     return out[()]
 
 
@@ -285,7 +300,7 @@ def log_mixture_density(log_q: ArrayLike, counts: ArrayLike) -> NDArray[np.float
     cnt = _check_counts(counts, n_comp, n)
     keep = cnt > 0
     log_frac = np.log(cnt[keep] / n)
-    log_phi = logsumexp(lq[keep] + log_frac[:, None], axis=0)
+    log_phi = _logsumexp(lq[keep] + log_frac[:, None], axis=0)
     if not np.isfinite(log_phi).all():
         i = int(np.flatnonzero(~np.isfinite(log_phi))[0])
         raise ValueError(
@@ -331,7 +346,7 @@ def power_heuristic_weights(
 def _normalised_weights(lq: NDArray[np.float64], cnt: NDArray[np.int64], r: float) -> NDArray:
     with np.errstate(divide="ignore"):
         log_nq = r * (np.log(cnt.astype(np.float64))[:, None] + lq)
-    log_norm = logsumexp(log_nq, axis=0)
+    log_norm = _logsumexp(log_nq, axis=0)
     if not np.isfinite(log_norm).all():
         raise ValueError("every component with N_j > 0 has zero density at some sample")
     return np.exp(log_nq - log_norm)
@@ -600,7 +615,7 @@ def effective_sample_size(log_w: ArrayLike) -> Any:
     lw = _check_log_density(log_w, "log_w", allow_neg_inf=True)
     if np.isneginf(lw).all(axis=-1).any():
         raise ValueError("log_w: all weights of a batch are zero (-inf); the ESS is undefined")
-    out = np.exp(2.0 * logsumexp(lw, axis=-1) - logsumexp(2.0 * lw, axis=-1))
+    out = np.exp(2.0 * _logsumexp(lw, axis=-1) - _logsumexp(2.0 * lw, axis=-1))
     return out[()]
 
 
