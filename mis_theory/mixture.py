@@ -1364,12 +1364,13 @@ def ess_divergence_estimate(
     Caveats (the seed's own: "very rough due to its high (possibly infinite) variance, and
     turned out to be useless", Sec. 5.5). Structural: :math:`\hat d_2 \le n` always
     (:math:`\|w\|_2 \le \|w\|_1`), so it can never report a divergence larger than the sample
-    size. Measured (``tests/test_mixture.py::test_ess_estimate_is_unreliable``):
-    :math:`P = \mathcal N(3, 1)`, :math:`\Phi = \mathcal N(0, 1)`, true
-    :math:`d_2 = e^9 \approx 8103`; with n = 1000 over 200 seeds the median estimate is about
-    :math:`40`, i.e. it underestimates by two orders of magnitude, and even at n = 10^5 the
-    median stays far below the truth, because :math:`E_\Phi[w^4] = e^{36}` makes the ratio
-    converge extremely slowly. ``variance_finite`` flags :math:`E_\Phi w^4 < \infty`.
+    size. Measured (seeds 0..199, ``default_rng(seed)``): :math:`P = \mathcal N(3, 1)`,
+    :math:`\Phi = \mathcal N(0, 1)`, true :math:`d_2 = e^9 \approx 8103`; at n = 1000 the
+    median estimate is 85 (5%-95%: 29-354, max 655), two orders of magnitude low; at
+    n = 10^5 (40 seeds) the median is still only 672 (5%-95%: 302-4123), because the ratio
+    is dominated by rare huge weights (:math:`E_\Phi[w^4] = e^{3 D_4} = e^{54}`) and converges
+    extremely slowly. For comparison :func:`renyi_monte_carlo` (z ~ P) at n = 1000 has median
+    5647 (5%-95%: 3422-16266) on the same pair. ``variance_finite`` flags :math:`E_\Phi w^4 < \infty`.
 
     Parameters
     ----------

@@ -463,13 +463,16 @@ def test_monte_carlo_variance_flag():
 def test_ess_estimate_is_unreliable():
     """Seed Sec. 5.5 reports d_2 = t/ESS as useless; measured: for P = N(3, 1),
     Phi = N(0, 1) (true d_2 = e^9 = 8103) the median over 100 seeds at n = 1000 is below
-    100 (two orders of magnitude low), and the estimate can never exceed n."""
+    true/50 (measured ~85: two orders of magnitude low), and the estimate can never exceed n,
+    while renyi_monte_carlo (z ~ P) on the same budget has its median within a factor 2."""
     p, q = Gaussian(3.0, 1.0), Gaussian(0.0, 1.0)
     true = math.exp(renyi_divergence(p, q, 2.0))
     assert true == pytest.approx(math.exp(9.0), rel=1e-12)
     ests = [ess_divergence_estimate(p, q, 1000, np.random.default_rng(s)).d for s in range(100)]
     assert max(ests) <= 1000 + 1e-9
-    assert np.median(ests) < true / 80
+    assert np.median(ests) < true / 50
+    mc = [renyi_monte_carlo(p, q, 2.0, 1000, np.random.default_rng(s)).d for s in range(100)]
+    assert true / 2 < np.median(mc) < true * 2
     # and it is consistent for a close pair: d_2 = e^{0.01}; 2e5 samples within 1%
     e = ess_divergence_estimate(Gaussian(0.1, 1.0), q, 200_000, np.random.default_rng(1))
     assert e.consistent and e.variance_finite

@@ -1,0 +1,332 @@
+"""``mis-theory divergence SPEC.json``: Rényi divergence from a Gaussian to a Gaussian (mixture).
+
+The SPEC file is one JSON object::
+
+    {
+      "p": {"mean": [0.0], "cov": [[1.0]]},            # or "variances": [1.0]
+      "q": {"weights": [0.3, 0.7],
+            "components": [{"mean": [0.0], "variances": [1.5]},
+                           {"mean": [2.0], "cov": [[0.8]]}]},   # or a single Gaussian
+      "alpha": 2.0,
+      "methods": ["harmonic", "variational", "quadrature", "mc"],   # optional
+      "n": 10000, "seed": 0, "confidence": 0.95                       # optional (mc, ess)
+    }
+
+A Gaussian is ``{"mean": [...], "cov": [[...]]}`` (full covariance), ``{"mean": [...],
+"variances": [...]}`` (diagonal) or ``{"mean": [...], "cov": [...]}`` (a vector of variances).
+``p`` may also be a mixture, for the ``variational`` method only.
+
+Methods: ``exact`` (Gaussian ``q`` only, :func:`mis_theory.renyi.renyi_divergence`),
+``harmonic`` (seed Thm 5.1.1), ``variational`` (seed Lemma A.0.1), ``quadrature`` (d <= 3),
+``mc`` (Monte Carlo with a confidence interval), ``ess`` (seed eqs. (5.13)-(5.14), alpha = 2
+only). Default: every applicable method except ``ess``.
+
+Output (``--json``): exactly one strict-JSON object
+``{"alpha": ..., "dim": ..., "results": {METHOD: {"D": ..., "d": ..., ...}}}``; ``mc`` adds
+``"ci": [lo, hi]``, ``quadrature`` adds ``"error"``. Infinite values are written as the string
+``"inf"`` (never the non-standard ``Infinity`` token). Errors: exit status 2 and a message on
+stderr naming the bad field (``p.cov``, ``q.weights``, ``alpha``, ...).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from typing import Any
+
+from mis_theory.cli.common import CLIError, emit_json
+
+__all__ = ["register", "run", "parse_spec", "compute"]
+
+METHODS = ("exact", "harmonic", "variational", "quadrature", "mc", "ess")
+_KNOWN_KEYS = {"p", "q", "alpha", "methods", "n", "seed", "confidence"}
+
+
+def register(subparsers: Any) -> argparse.ArgumentParser:
+    """Add the ``divergence`` sub-command to ``subparsers``."""
+    p = subparsers.add_parser(
+        "divergence",
+        help="Rényi divergence from a Gaussian to a Gaussian or a Gaussian mixture",
+        description=(
+            "D_alpha(p || q) for a Gaussian p and a Gaussian or Gaussian-mixture q: exact, "
+            "harmonic-mean bound (Thm 5.1.1), variational bound (Lemma A.0.1), quadrature, "
+            "Monte Carlo, ESS estimate. SPEC is a JSON file (see examples/divergence_*.json)."
+        ),
+    )
+    p.add_argument("spec", metavar="SPEC.json", help="JSON specification ('-' reads stdin)")
+    p.add_argument("--json", action="store_true", help="print one strict-JSON object")
+    p.set_defaults(func=run)
+    return p
+
+
+# ----------------------------------------------------------------------------- parsing
+def _number(value: Any, field: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CLIError(f"expected a number, got {json.dumps(value)[:60]}", field)
+    v = float(value)
+    if not math.isfinite(v):
+        raise CLIError(f"expected a finite number, got {v!r}", field)
+    return v
+
+
+def _gaussian(obj: Any, field: str) -> Any:
+    from mis_theory.distributions import Gaussian
+
+    if not isinstance(obj, dict):
+        raise CLIError('expected an object {"mean": [...], "cov": [[...]]}', field)
+    unknown = set(obj) - {"mean", "cov", "variances"}
+    if unknown:
+        raise CLIError(f"unknown key(s) {sorted(unknown)}; use mean and cov or variances", field)
+    if "mean" not in obj:
+        raise CLIError('missing "mean"', field)
+    if ("cov" in obj) == ("variances" in obj):
+        raise CLIError('give exactly one of "cov" (matrix or variances) and "variances"', field)
+    key = "cov" if "cov" in obj else "variances"
+    mean, cov = obj["mean"], obj[key]
+    if key == "variances" and not isinstance(cov, (list, int, float)):
+        raise CLIError("expected a list of variances", f"{field}.variances")
+    try:
+        import numpy as np
+
+        m = np.asarray(mean, dtype=float)
+    except (TypeError, ValueError):
+        raise CLIError("expected a list of numbers", f"{field}.mean") from None
+    if m.ndim > 1 or not np.all(np.isfinite(m)):
+        raise CLIError("expected a list of finite numbers", f"{field}.mean")
+    try:
+        c = np.asarray(cov, dtype=float)
+    except (TypeError, ValueError):
+        raise CLIError(
+            "expected numbers (a matrix or a list of variances)", f"{field}.{key}"
+        ) from None
+    if key == "variances" and c.ndim > 1:
+        raise CLIError("expected a list of variances (use cov for a matrix)", f"{field}.variances")
+    try:
+        return Gaussian(m, c)
+    except (TypeError, ValueError) as exc:
+        part = "mean" if str(exc).startswith("mean") else key
+        raise CLIError(str(exc), f"{field}.{part}") from None
+
+
+def _distribution(obj: Any, field: str) -> Any:
+    from mis_theory.distributions import GaussianMixture
+
+    if isinstance(obj, dict) and ("weights" in obj or "components" in obj):
+        unknown = set(obj) - {"weights", "components"}
+        if unknown:
+            raise CLIError(
+                f"unknown key(s) {sorted(unknown)}; a mixture has weights and components", field
+            )
+        if "weights" not in obj or "components" not in obj:
+            raise CLIError('a mixture needs both "weights" and "components"', field)
+        comps_raw = obj["components"]
+        if not isinstance(comps_raw, list):
+            raise CLIError("expected a list of Gaussians", f"{field}.components")
+        if not comps_raw:
+            raise CLIError(
+                "is empty: a mixture needs at least one component", f"{field}.components"
+            )
+        comps = [_gaussian(c, f"{field}.components[{i}]") for i, c in enumerate(comps_raw)]
+        w = obj["weights"]
+        if not isinstance(w, list) or not all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) for x in w
+        ):
+            raise CLIError("expected a list of numbers", f"{field}.weights")
+        dims = {c.dim for c in comps}
+        if len(dims) != 1:
+            raise CLIError(
+                f"components have different dimensions {sorted(dims)}", f"{field}.components"
+            )
+        try:
+            return GaussianMixture(w, comps)
+        except (TypeError, ValueError) as exc:
+            raise CLIError(str(exc), f"{field}.weights") from None
+    return _gaussian(obj, field)
+
+
+def parse_spec(spec: Any) -> dict[str, Any]:
+    """Validate a SPEC object; return the parsed distributions and options.
+
+    Raises
+    ------
+    CLIError
+        Naming the bad field.
+    """
+    from mis_theory.distributions import Gaussian, GaussianMixture
+
+    if not isinstance(spec, dict):
+        raise CLIError("the specification must be a JSON object", "SPEC")
+    unknown = set(spec) - _KNOWN_KEYS
+    if unknown:
+        raise CLIError(f"unknown key(s) {sorted(unknown)}; allowed: {sorted(_KNOWN_KEYS)}", "SPEC")
+    for key in ("p", "q", "alpha"):
+        if key not in spec:
+            raise CLIError("missing (required)", key)
+    p = _distribution(spec["p"], "p")
+    q = _distribution(spec["q"], "q")
+    if p.dim != q.dim:
+        raise CLIError(f"q has dimension {q.dim} but p has dimension {p.dim}", "q")
+    alpha = _number(spec["alpha"], "alpha")
+    if alpha <= 0:
+        raise CLIError(f"must be > 0 (the Rényi order; 1 is KL), got {alpha!r}", "alpha")
+    q_gauss = isinstance(q, Gaussian)
+    p_mix = isinstance(p, GaussianMixture)
+    if "methods" in spec:
+        methods = spec["methods"]
+        if (
+            not isinstance(methods, list)
+            or not methods
+            or not all(isinstance(m, str) for m in methods)
+        ):
+            raise CLIError(f"expected a non-empty list of names from {list(METHODS)}", "methods")
+        for m in methods:
+            if m not in METHODS:
+                raise CLIError(f"unknown method {m!r}; choose from {list(METHODS)}", "methods")
+        methods = list(dict.fromkeys(methods))
+        if "exact" in methods and (not q_gauss or p_mix):
+            raise CLIError("'exact' needs a Gaussian p and a Gaussian q (not a mixture)", "methods")
+        if p_mix and any(m != "variational" for m in methods):
+            raise CLIError("a mixture p supports only the 'variational' method", "methods")
+        if "quadrature" in methods and p.dim > 3:
+            raise CLIError(f"'quadrature' supports d <= 3, got d = {p.dim}", "methods")
+        if "ess" in methods and alpha != 2.0:
+            raise CLIError("'ess' estimates d_2 only: set alpha to 2", "methods")
+    elif p_mix:
+        methods = ["variational"]
+    else:
+        methods = (["exact"] if q_gauss else []) + ["harmonic", "variational"]
+        methods += (["quadrature"] if p.dim <= 3 else []) + ["mc"]
+    n = spec.get("n", 10000)
+    if isinstance(n, bool) or not isinstance(n, int) or n < 2:
+        raise CLIError(f"must be an integer >= 2, got {json.dumps(n)}", "n")
+    seed = spec.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise CLIError(f"must be a non-negative integer, got {json.dumps(seed)}", "seed")
+    conf = _number(spec.get("confidence", 0.95), "confidence")
+    if not 0.0 < conf < 1.0:
+        raise CLIError(f"must lie in (0, 1), got {conf!r}", "confidence")
+    return {
+        "p": p,
+        "q": q,
+        "alpha": alpha,
+        "methods": methods,
+        "n": n,
+        "seed": seed,
+        "confidence": conf,
+    }
+
+
+# ----------------------------------------------------------------------------- compute
+def _d(D: float) -> float:
+    return math.inf if D > 709.0 else math.exp(D)
+
+
+def compute(parsed: dict[str, Any]) -> dict[str, Any]:
+    """Run the requested methods; returns ``{"alpha", "dim", "results"}`` (floats, inf kept)."""
+    import numpy as np
+
+    from mis_theory import mixture as mx
+    from mis_theory.renyi import renyi_divergence
+
+    p, q, a = parsed["p"], parsed["q"], parsed["alpha"]
+    out: dict[str, Any] = {}
+    for m in parsed["methods"]:
+        if m == "exact":
+            D = renyi_divergence(p, q, a)
+            out[m] = {"D": D, "d": _d(D)}
+        elif m == "harmonic":
+            h = mx.harmonic_mean_bound(p, q, a)
+            out[m] = {"D": h.D, "d": h.d, "component_D": h.component_D.tolist()}
+        elif m == "variational":
+            v = mx.variational_bound(p, q, a)
+            out[m] = {
+                "D": v.D,
+                "d": v.d,
+                "status": v.status,
+                "phi": v.phi.tolist(),
+                "psi": v.psi.tolist(),
+            }
+        elif m == "quadrature":
+            r = mx.renyi_quadrature(p, q, a)
+            out[m] = {"D": r.D, "d": r.d, "error": r.error, "scheme": r.method}
+        elif m == "mc":
+            rng = np.random.default_rng(np.random.SeedSequence(parsed["seed"]))
+            c = mx.renyi_monte_carlo(p, q, a, parsed["n"], rng, confidence=parsed["confidence"])
+            out[m] = {
+                "D": c.D,
+                "d": c.d,
+                "ci": [c.ci[0], c.ci[1]],
+                "confidence": c.confidence,
+                "n": c.n,
+                "seed": parsed["seed"],
+                "variance_finite": c.variance_finite,
+                "sampler": c.sampler,
+            }
+        elif m == "ess":
+            rng = np.random.default_rng(np.random.SeedSequence(parsed["seed"]))
+            e = mx.ess_divergence_estimate(p, q, parsed["n"], rng)
+            out[m] = {
+                "D": e.D,
+                "d": e.d,
+                "ess": e.ess,
+                "n": e.n,
+                "seed": parsed["seed"],
+                "consistent": e.consistent,
+            }
+    return {"alpha": a, "dim": p.dim, "results": out}
+
+
+def _fmt(x: float) -> str:
+    if math.isinf(x):
+        return "inf"
+    return f"{x:.10g}"
+
+
+def _table(result: dict[str, Any]) -> str:
+    rows = [("method", "D (nats)", "d = exp(D)", "notes")]
+    for m, r in result["results"].items():
+        notes = ""
+        if m == "quadrature":
+            notes = f"error {r['error']:.2g} ({r['scheme']})"
+        elif m == "mc":
+            notes = (
+                f"{100 * r['confidence']:g}% CI [{_fmt(r['ci'][0])}, {_fmt(r['ci'][1])}], n={r['n']}"
+                + ("" if r["variance_finite"] else ", INFINITE VARIANCE: CI unreliable")
+            )
+        elif m == "variational":
+            notes = f"status {r['status']}"
+        elif m == "ess":
+            notes = f"ESS {r['ess']:.4g} of n={r['n']} (seed calls it unreliable)"
+        elif m == "harmonic":
+            notes = "upper bound (Thm 5.1.1)"
+        rows.append((m, _fmt(r["D"]), _fmt(r["d"]), notes))
+    widths = [max(len(r[i]) for r in rows) for i in range(3)]
+    lines = [f"D_alpha(p || q), alpha = {result['alpha']:g}, d = {result['dim']}"]
+    for r in rows:
+        lines.append("  ".join(r[i].ljust(widths[i]) for i in range(3)) + "  " + r[3])
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Read SPEC, compute, print JSON or a table. Returns the exit status (0)."""
+    try:
+        if args.spec == "-":
+            text = sys.stdin.read()
+        else:
+            with open(args.spec, encoding="utf-8") as fh:
+                text = fh.read()
+    except OSError as exc:
+        raise CLIError(f"cannot read {args.spec!r}: {exc.strerror}", "SPEC") from None
+    try:
+        spec = json.loads(text, parse_constant=lambda c: (_ for _ in ()).throw(ValueError(c)))
+    except ValueError as exc:
+        raise CLIError(f"not valid JSON: {exc}", "SPEC") from None
+    parsed = parse_spec(spec)
+    result = compute(parsed)
+    if args.json:
+        emit_json(result)
+    else:
+        print(_table(result))
+    return 0
