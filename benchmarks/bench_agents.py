@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/bench_agents.py [--quick] [--case NAME] [--seed S]
+    python benchmarks/bench_agents.py [--quick] [--cold] [--case NAME] [--seed S]
 
 Prints one JSON line per case::
 
@@ -137,6 +137,8 @@ def run_case(name: str, quick: bool, seed: int) -> dict:
         ref_used = ref
     if isinstance(agent, Optimist2):
         extra.update(new_columns=agent.n_new_columns, reused_columns=agent.n_reused_columns)
+    if extra.get("quick"):
+        name = name.replace("T5000", f"T{T}_quick")
     return {
         "case": name,
         "T": T,
@@ -156,6 +158,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="d = 4 case with T = 1500")
     parser.add_argument("--case", choices=CASES, help="run one case in this process")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--cold",
+        action="store_true",
+        help="compile the numba kernels from scratch (empty NUMBA_CACHE_DIR per case), so "
+        "compile_seconds is a cold compilation rather than a cache load",
+    )
     args = parser.parse_args(argv)
     if args.case:
         print(json.dumps(run_case(args.case, args.quick, args.seed)), flush=True)
@@ -165,7 +173,12 @@ def main(argv: list[str] | None = None) -> int:
         cmd = [sys.executable, os.path.abspath(__file__), "--case", name, "--seed", str(args.seed)]
         if args.quick:
             cmd.append("--quick")
-        proc = subprocess.run(cmd, capture_output=True, text=True)
+        env = dict(os.environ)
+        if args.cold:
+            import tempfile
+
+            env["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="bench_agents_numba_")
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
         if proc.returncode:
             status = 1
             err = proc.stderr.strip().splitlines()[-1:] or [""]

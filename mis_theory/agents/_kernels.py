@@ -33,6 +33,7 @@ __all__ = [
     "index_terms",
     "optimist_index",
     "add_behaviour_column",
+    "diag_gaussian_row",
 ]
 
 _BLOCK = 32  # arms per parallel task
@@ -199,3 +200,22 @@ def add_behaviour_column(
     """``phi_sum[k] += dens[k, col]`` for ``k < t`` (the new behaviour's mixture term)."""
     for k in range(t):
         phi_sum[k] += dens[k, col]
+
+
+@njit(cache=True, fastmath=False)
+def diag_gaussian_row(
+    means: np.ndarray, inv_var: np.ndarray, log_norm: np.ndarray, z: np.ndarray, out: np.ndarray
+) -> None:  # pragma: no cover - compiled by numba
+    """``out[x] = log N(z; means[x], diag(1 / inv_var[x]))`` for every arm ``x``.
+
+    ``log_norm[x] = -(log det Sigma_x + d log 2 pi) / 2`` comes from the
+    :class:`~mis_theory.distributions.GaussianBatch` (its ``logdets``); checked against
+    ``GaussianBatch.logpdf`` in the tests.
+    """
+    n, d = means.shape
+    for x in range(n):
+        q = 0.0
+        for i in range(d):
+            r = z[i] - means[x, i]
+            q += r * r * inv_var[x, i]
+        out[x] = log_norm[x] - 0.5 * q

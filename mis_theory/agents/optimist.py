@@ -52,6 +52,7 @@ from numpy.typing import ArrayLike
 from mis_theory._validation import check_finite_array, check_positive, check_probability
 from mis_theory.agents._kernels import (
     add_behaviour_column,
+    diag_gaussian_row,
     index_terms,
     optimist_index,
     tbh_index,
@@ -270,6 +271,21 @@ class Optimist(Agent):
         self._c_f = self.f_inf * C_DEV_LOWER
         self._cache_t = -1
         self._cache_idx: np.ndarray | None = None
+        # diagonal fast path for the density row (constants taken from the GaussianBatch)
+        self._row = np.empty(k)
+        if arms.is_diagonal:
+            self._means = np.ascontiguousarray(arms.means, dtype=np.float64)
+            self._inv_var = np.ascontiguousarray(1.0 / arms.variances)
+            self._log_norm = -0.5 * (np.asarray(arms.logdets) + arms.dim * math.log(2 * math.pi))
+        else:
+            self._means = None
+
+    def _log_density_row(self, theta: np.ndarray) -> np.ndarray:
+        """``log p_x(theta)`` for all arms (numba for diagonal arms, else ``logpdf``)."""
+        if self._means is None:
+            return self.arms.logpdf(theta[None, :])[:, 0]
+        diag_gaussian_row(self._means, self._inv_var, self._log_norm, theta, self._row)
+        return self._row
 
     # ---------------------------------------------------------------- quantities
     def log_inv_delta(self, t: int | None = None) -> float:
@@ -354,7 +370,7 @@ class Optimist(Agent):
         t = self.t
         s = self._state
         s.ensure(t)
-        log_row = self.arms.logpdf(th[None, :])[:, 0]
+        log_row = self._log_density_row(th)
         c = float(log_row[arm])
         row = _scaled_row(log_row, c)
         # mixture at past samples: add the new behaviour's density (O(t))

@@ -16,6 +16,7 @@ from mis_theory.bounds import (
     exploration_bonus,
     log_inv_delta_discrete,
 )
+from mis_theory.distributions import GaussianBatch
 from mis_theory.estimators import (
     adaptive_threshold,
     log_mixture_density,
@@ -68,11 +69,18 @@ def _payoff(theta, rng):
             np.full((6, 2), 0.4),
             1.0,
         ),
+        # full (correlated) covariances
+        (np.array([[-0.5, 0.0], [0.0, 0.3], [0.5, -0.2], [0.2, 0.6]]), None, 1.0),
     ],
 )
 def test_index_equals_reference_at_every_step(means, stds, eps):
     """The fused/incremental index equals the slow reference to 1e-12 at every step."""
-    arms = diagonal_batch(means, stds**2)
+    if stds is None:  # full covariances (the GaussianBatch.logpdf path)
+        cov = np.array([[0.16, 0.05], [0.05, 0.2]])
+        arms = GaussianBatch(means, np.stack([cov * (1 + 0.1 * k) for k in range(len(means))]))
+        assert not arms.is_diagonal
+    else:
+        arms = diagonal_batch(means, stds**2)
     f_inf, delta = 2.0, 0.2
     agent = Optimist(arms, f_inf=f_inf, delta=delta, eps=eps, horizon=8)  # forces regrowth
     rng = np.random.default_rng(12)
