@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 import pytest
 
@@ -133,10 +134,17 @@ def test_parallel_kernel_bitwise_equals_serial():
     f[::7] = 0.0
     m = rng.uniform(0.5, 3.0, K)
     m[::5] = np.inf
+    n_threads = numba.get_num_threads()
     for t in (1, 17, T):
         a = tbh_index_serial(dens, phi, f, m, t)
         b = tbh_index_parallel(dens, phi, f, m, t)
         assert np.array_equal(a, b)
+        numba.set_num_threads(1)
+        try:
+            c = tbh_index_parallel(dens, phi, f, m, t)
+        finally:
+            numba.set_num_threads(n_threads)
+        assert np.array_equal(a, c)
         # and both equal a direct numpy evaluation of (1/t) sum min(M, w) f
         w = dens[:t] * (t / phi[:t])[:, None]
         ref = np.mean(np.minimum(w, m[None, :]) * f[:t, None], axis=0)

@@ -145,3 +145,18 @@ def test_finds_good_region_and_is_deterministic():
     assert np.array_equal(runs[0].extras["means"], runs[1].extras["means"])
     late = runs[0].extras["means"][-100:, 0]
     assert abs(np.median(late) + 0.4) < 0.3
+
+
+def test_custom_initial_point_then_cell_centres():
+    agent = Optimist2([-1.0], [1.0], f_inf=1.0, kappa=2, fixed_std=0.2, initial_point=[0.7])
+    assert agent.select() == 0
+    np.testing.assert_array_equal(agent.grid_points(), [[0.7]])
+    mean, std = agent.arm_parameters(0)
+    assert mean[0] == 0.7 and std[0] == pytest.approx(0.2, rel=1e-15)
+    agent.update(0, np.array([0.65]), 0.4)
+    # t = 1: tau_1 = 1, the single cell centre; the x0 column is not reused
+    np.testing.assert_array_equal(agent.grid_points(), [[0.0]])
+    log_p = diagonal_batch(np.array([[0.0]]), np.array([[0.04]])).logpdf(np.array([[0.65]]))
+    np.testing.assert_allclose(agent.log_density_columns(), log_p.T, rtol=0, atol=1e-14)
+    with pytest.raises(ValueError, match="initial_point"):
+        Optimist2([-1.0], [1.0], f_inf=1.0, fixed_std=0.2, initial_point=[1.5])
