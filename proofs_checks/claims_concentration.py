@@ -390,14 +390,21 @@ _CANDIDATES = (
 )
 
 
-def _index_sim(eps: float, delta: float, reps: int, rng: np.random.Generator) -> list[dict]:
+def _index_samples(reps: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """``reps`` x t samples, one from each fixed behaviour N(m_j, 1), and log Phi_t at them."""
+    arms = [gauss1d(m, 1.0) for m in _BEHAVIOUR_MEANS]
+    phi = behaviour_mixture(arms, [1] * _T)
+    z = np.asarray(_BEHAVIOUR_MEANS)[None, :] + rng.standard_normal((reps, _T))
+    return z, phi.logpdf(z)
+
+
+def _index_sim(eps: float, delta: float, samples: tuple[np.ndarray, np.ndarray]) -> list[dict]:
     """Fixed behaviours x_0..x_{t-1} = N(m_j, 1), one sample each; the index at candidates."""
     arms = [gauss1d(m, 1.0) for m in _BEHAVIOUR_MEANS]
     phi = behaviour_mixture(arms, [1] * _T)
     f = _sigmoid(1.5, 3.0)
     L = math.log(1 / delta)
-    z = np.asarray(_BEHAVIOUR_MEANS)[None, :] + rng.standard_normal((reps, _T))
-    lphi = phi.logpdf(z)
+    z, lphi = samples
     # the arm x_t in the seed's bonus: taken as a played behaviour (the central one, x_{t/2});
     # the printed index is circular (x_t is its own argmax), any played arm shows the point
     d_xt = exp_renyi_quad(arms[_T // 2], phi, 1 + eps)
@@ -450,8 +457,9 @@ def _check_ucb(budget: Budget) -> CheckResult:
     reps = budget.n(10000, minimum=1000)
     rng = budget.rng("ucb")
     parts, rows, reject, lib = [], [], False, 0.0
+    samples = _index_samples(reps, rng)  # the same behaviours and samples for both settings
     for eps, delta in _UCB_SETTINGS:
-        for r in _index_sim(eps, delta, reps, rng):
+        for r in _index_sim(eps, delta, samples):
             test = rate_test(r["fail_correct"], reps, delta, FALSE_ALARM, POWER)
             reject |= test.reject
             lib = max(lib, r["lib_bonus_rel_diff"])
@@ -487,7 +495,7 @@ def _check_bonus_arm(budget: Budget) -> CheckResult:
     reps = budget.n(10000, minimum=1000)
     rng = budget.rng("bonus-arm")
     eps, delta = 1.0, 0.05
-    rows = _index_sim(eps, delta, reps, rng)
+    rows = _index_sim(eps, delta, _index_samples(reps, rng))
     printed_tests = [rate_test(r["fail_printed"], reps, delta, FALSE_ALARM, POWER) for r in rows]
     correct_tests = [rate_test(r["fail_correct"], reps, delta, FALSE_ALARM, POWER) for r in rows]
     printed_bad = any(t.reject for t in printed_tests)

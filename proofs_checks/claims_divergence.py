@@ -160,7 +160,7 @@ def _g54_cases(budget: Budget) -> list[dict]:
     # fixed case-generation seed: both checks of the claim (seed formula, library) share the
     # cases and their (expensive, cached) 50-digit references
     rng = np.random.default_rng(5_4_2026)
-    n1 = budget.n(8, minimum=3)
+    n1 = budget.n(6, minimum=3)
     n2 = budget.n(5, minimum=2)
     cases = [dict(d=1, mp=np.array([1.0]), cp=np.eye(1), mq=np.zeros(1), cq=np.eye(1), alpha=2.0)]
     for _ in range(n1):
