@@ -412,3 +412,65 @@ def test_validation_flags_a_run_outside_the_bounds(small_lqg):
     inflated = validate_optimist_run(pb, arms, np.cumsum(gaps) + 1e6, theorem_bound=1e3)
     assert not inflated["within_theorem"]
     assert not inflated["within_data_dependent_all_t"]
+
+
+def test_optimist2_beta_matches_agent_and_box_constants(small_lqg):
+    """OPTIMIST2: recomputed beta equals the agent's own harmonic bound at every step; the
+    box optimum dominates every played and random point; v_eps is a sup over random pairs."""
+    from mis_theory.agents.base import run_agent
+    from mis_theory.bounds import log_inv_delta_discretized, renyi_bound_fixed_std
+    from mis_theory.distributions import Gaussian
+    from mis_theory.experiments.lqg import realised_beta
+    from mis_theory.renyi import renyi_divergence
+
+    cfg, pb = small_lqg
+    agent = pb.make_agent("optimist2", cfg.horizon, np.random.default_rng(0))
+    seen: list[float] = []
+    original_select = agent.select
+
+    def spy_select():
+        arm = original_select()
+        if agent.t > 0:
+            seen.append(float(agent.log_renyi_bounds()[arm]))
+        return arm
+
+    agent.select = spy_select
+    env = np.random.default_rng(1)
+    res = run_agent(
+        agent, lambda th, _r: pb.task.sample_payoff(th, env), cfg.horizon, np.random.default_rng(2)
+    )
+    xm, xs = res.extras["means"][:, 0], res.extras["stds"][:, 0]
+    pairs = np.column_stack([xm, xs])
+    uniq, ids = np.unique(pairs, axis=0, return_inverse=True)
+    div = np.array(
+        [
+            [
+                renyi_divergence(Gaussian(a[0], a[1] ** 2), Gaussian(b[0], b[1] ** 2), 2.0)
+                for b in uniq
+            ]
+            for a in uniq
+        ]
+    )
+    t = np.arange(1, cfg.horizon)
+    lid = log_inv_delta_discretized(t, 1, 2.0, pb.delta)
+    _beta, log_d, _ = realised_beta(np.ravel(ids), div, uniq.shape[0], pb.delta, pb.eps, lid)
+    np.testing.assert_allclose(log_d, seen, rtol=1e-10, atol=1e-10)
+
+    best = pb.box_best_mean()
+    assert best >= pb.best_mean
+    rng = np.random.default_rng(5)
+    pts = rng.uniform(pb.box_lo[0], pb.box_hi[0], 300)
+    assert np.all(pb.exact_means(pts, np.full(300, pb.sigmas[0])) <= best + 1e-12)
+    assert np.all(pb.exact_means(xm, xs) <= best + 1e-12)
+    c = pb.optimist2_constants()
+    assert c["log_v_eps"] == pytest.approx(
+        np.log(float(renyi_bound_fixed_std(c["D"], pb.sigmas[0], pb.eps))), rel=1e-12
+    )
+    a, b = rng.uniform(pb.box_lo[0], pb.box_hi[0], (2, 200))
+    s = pb.sigmas[0] ** 2
+    assert (
+        max(
+            renyi_divergence(Gaussian(x, s), Gaussian(y, s), 2.0) for x, y in zip(a, b, strict=True)
+        )
+        <= (c["log_v_eps"])
+    )

@@ -35,7 +35,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument(
         "--agents",
         default="optimist,ucb1,gpucb",
-        help="comma-separated agents among optimist, ucb1, gpucb",
+        help="comma-separated agents among optimist, ucb1, gpucb, optimist2 (default: the first three)",
     )
     p.add_argument("--arms", type=int, default=100, help="number of arms K (default 100)")
     p.add_argument(
@@ -64,6 +64,12 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--scheduler", default=None, help="Dask scheduler address (--backend dask)")
     p.add_argument("--delta", type=float, default=0.2, help="confidence delta (default 0.2)")
     p.add_argument("--eps", type=float, default=1.0, help="Rényi order 1 + eps, eps in (0, 1]")
+    p.add_argument(
+        "--kappa",
+        type=float,
+        default=2.0,
+        help="OPTIMIST2 grid schedule tau_t = ceil(t^(1/kappa)) (default 2; Thm 4.4.3 asks >= 2)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--json", action="store_true", help="print one JSON summary on stdout")
@@ -100,6 +106,8 @@ def _check_args(args: argparse.Namespace) -> list[str]:
         raise CLIError(f"must lie in (0, 1), got {args.delta}", "--delta")
     if not (0.0 < args.eps <= 1.0):
         raise CLIError(f"must lie in (0, 1], got {args.eps}", "--eps")
+    if not (math.isfinite(args.kappa) and args.kappa > 1.0):
+        raise CLIError(f"must be a finite number > 1, got {args.kappa}", "--kappa")
     if args.backend == "dask" and not args.scheduler:
         raise CLIError(
             "--backend dask needs a scheduler address, e.g. tcp://host:8786", "--scheduler"
@@ -137,6 +145,7 @@ def run(args: argparse.Namespace) -> int:
         std_levels=args.std_levels,
         delta=args.delta,
         eps=args.eps,
+        kappa=args.kappa,
     )
     try:
         result = run_experiment(
@@ -158,7 +167,8 @@ def run(args: argparse.Namespace) -> int:
     summary = result.summary()
     validation = result.validation or {}
     opt = validation.get("optimist")
-    status = 0 if (opt is None or opt.get("ok", True)) else 1
+    opt2 = validation.get("optimist2")
+    status = 0 if all(v is None or v.get("ok", True) for v in (opt, opt2)) else 1
     if args.json:
         emit_json(
             {
@@ -168,7 +178,11 @@ def run(args: argparse.Namespace) -> int:
                     a: {"final_regret": s["final_regret"], "wall_time_s": s["wall_time_s"]}
                     for a, s in summary.items()
                 },
-                "validation": {k: v for k, v in (opt or {}).items() if k != "runs"},
+                "validation": {
+                    name: {k: v for k, v in block.items() if k != "runs"}
+                    for name, block in (("optimist", opt), ("optimist2", opt2))
+                    if block is not None
+                },
                 "figures": figures,
             }
         )
@@ -185,12 +199,15 @@ def run(args: argparse.Namespace) -> int:
         ci = fr["ci95"]
         ci_txt = f"[{ci[0]:.1f}, {ci[1]:.1f}]" if ci else "-"
         print(f"{a:<10} {fr['mean']:>14.2f} {ci_txt:>24} {s['wall_time_s']:>9.1f}", file=out)
-    if opt is not None:
+    for name, block, thm in (("OPTIMIST", opt, "4.4.1"), ("OPTIMIST2", opt2, "4.4.3")):
+        if block is None:
+            continue
         print(
-            f"OPTIMIST validation: within Thm 4.4.1 {_fmt(opt['fraction_within_theorem'])} "
-            f"(bound {_fmt(opt['theorem_bound'])}, vacuous: {opt['theorem_vacuous']}); within "
-            f"(A.21) at every t {_fmt(opt['fraction_within_data_dependent'])}; required >= "
-            f"{_fmt(opt['required_fraction'])}" + ("" if status == 0 else "  ** FLAGGED **"),
+            f"{name} validation: within Thm {thm} {_fmt(block['fraction_within_theorem'])} "
+            f"(log10 bound {_fmt(block['log10_theorem_bound_minus_delta0'])}, vacuous: "
+            f"{block['theorem_vacuous']}); within the data-dependent bound at every t "
+            f"{_fmt(block['fraction_within_data_dependent'])}; required >= "
+            f"{_fmt(block['required_fraction'])}" + ("" if block["ok"] else "  ** FLAGGED **"),
             file=out,
         )
     return status

@@ -44,6 +44,8 @@ __all__ = [
     "AGENT_NAMES",
     "LQGBandit",
     "log10_theorem_excess",
+    "log10_theorem_excess_discretized",
+    "validate_optimist2_run",
     "lqg_config",
     "make_lqg_bandit",
     "realised_beta",
@@ -51,8 +53,10 @@ __all__ = [
     "write_figures",
 ]
 
-#: Agents understood by :class:`LQGBandit` (discrete arm set).
-AGENT_NAMES = ("optimist", "ucb1", "gpucb")
+#: Agents understood by :class:`LQGBandit`: the first three play the K-point grid, OPTIMIST2
+#: (seed Algorithm 4.2) searches the continuous box that contains it, on its own cell-centre
+#: grid of :math:`\lceil t^{1/\kappa}\rceil^d` points.
+AGENT_NAMES = ("optimist", "ucb1", "gpucb", "optimist2")
 
 
 def lqg_config(
@@ -68,15 +72,16 @@ def lqg_config(
     mu_high: float = 1.0,
     gp_length_scale: float = 1.0,
     gp_noise_var: float = 0.01,
+    kappa: float = 2.0,
 ) -> ExperimentConfig:
-    """Configuration of the seed's LQG bandit experiment (Section 5.2, Table 5.1).
+    r"""Configuration of the seed's LQG bandit experiment (Section 5.2, Table 5.1).
 
     Parameters
     ----------
     arms : int
         Number of arms ``K`` (5.2.2: ``arms = n_mu * std_levels``).
     sigma : float
-        Fixed hyper-policy std (5.2.1) or the smallest std :math:`\\sigma_0` (5.2.2).
+        Fixed hyper-policy std (5.2.1) or the smallest std :math:`\sigma_0` (5.2.2).
     horizon : int
         Pulls per run, ``T + 1`` in the seed's ``t = 0, ..., T``.
     learn_std : bool
@@ -90,6 +95,9 @@ def lqg_config(
     gp_length_scale, gp_noise_var : float
         GP-UCB kernel length scale (scikit-learn's default RBF has 1.0, seed eq. (5.9)) and
         observation-noise variance.
+    kappa : float
+        OPTIMIST2 discretisation exponent, :math:`\tau_t = \lceil t^{1/\kappa}\rceil`
+        (seed Thm 4.4.3 asks :math:`\kappa \ge 2`).
     """
     if isinstance(arms, bool) or not isinstance(arms, (int, np.integer)) or arms < 2:
         raise ValueError(f"arms must be an integer >= 2, got {arms!r}")
@@ -101,6 +109,8 @@ def lqg_config(
         raise ValueError(f"eps must lie in (0, 1], got {eps!r}")
     if not (math.isfinite(mu_low) and math.isfinite(mu_high) and mu_low < mu_high):
         raise ValueError(f"need finite mu_low < mu_high, got [{mu_low}, {mu_high}]")
+    if not (math.isfinite(kappa) and kappa > 1.0):
+        raise ValueError(f"kappa must be a finite number > 1 (seed Thm 4.4.3: >= 2), got {kappa!r}")
     if learn_std:
         if isinstance(std_levels, bool) or not isinstance(std_levels, (int, np.integer)):
             raise ValueError(f"std_levels must be an integer >= 2, got {std_levels!r}")
@@ -121,6 +131,7 @@ def lqg_config(
         "mu_high": float(mu_high),
         "gp_length_scale": float(gp_length_scale),
         "gp_noise_var": float(gp_noise_var),
+        "kappa": float(kappa),
     }
     return ExperimentConfig(
         name="lqg", params=params, horizon=int(horizon), problem_factory=make_lqg_bandit
@@ -191,6 +202,14 @@ class LQGBandit:
         self.raw_means: NDArray[np.float64] = np.asarray(means.raw_return, dtype=np.float64)
         self.arm_means_error = float(means.error_bound) / self.task.cost_max
         self.best_mean = float(self.arm_means.max())
+        # the continuous box searched by OPTIMIST2 (it contains every grid arm)
+        if self.std_box is not None:
+            self.box_lo = np.array([params["mu_low"], math.log(self.std_box[0])])
+            self.box_hi = np.array([params["mu_high"], math.log(self.std_box[1])])
+        else:
+            self.box_lo = np.array([float(params["mu_low"])])
+            self.box_hi = np.array([float(params["mu_high"])])
+        self._box_best: float | None = None
         self.batch = diagonal_batch(self.mus[:, None], (self.sigmas**2)[:, None])
         self.divergences = renyi_divergence_matrix(self.batch, self.batch, 1.0 + self.eps)
         self.f_inf = float(self.task.payoff_bound)
@@ -227,7 +246,82 @@ class LQGBandit:
                 delta=self.delta,
                 rng=rng,
             )
+        if name == "optimist2":
+            from mis_theory.agents.optimist import Optimist2
+
+            fixed = None if self.std_box is not None else float(self.params["sigma"])
+            return Optimist2(
+                self.box_lo,
+                self.box_hi,
+                f_inf=self.f_inf,
+                kappa=float(self.params.get("kappa", 2.0)),
+                delta=self.delta,
+                eps=self.eps,
+                fixed_std=fixed,
+                horizon=horizon,
+                rng=rng,
+            )
         raise ValueError(f"unknown agent {name!r}; choose from {', '.join(AGENT_NAMES)}")
+
+    # ------------------------------------------------------------------ continuous arms
+    def exact_means(self, mus: NDArray, sigmas: NDArray) -> NDArray[np.float64]:
+        """Exact payoff means of hyper-policies ``N(mus, sigmas^2)`` (unique rows evaluated
+        once; same tolerance as the grid arms)."""
+        pairs = np.column_stack([np.ravel(mus), np.ravel(sigmas)])
+        uniq, inverse = np.unique(pairs, axis=0, return_inverse=True)
+        vals = self.task.arm_means(uniq[:, 0], uniq[:, 1], tol=1e-8 * self.task.cost_max)
+        return np.asarray(vals.payoff, dtype=np.float64)[np.ravel(inverse)]
+
+    def box_best_mean(self) -> float:
+        r""":math:`\sup_{x \in \text{box}} \mu(x)` (dense grid, then bounded refinement).
+
+        Never below the best grid arm (the grid lies in the box).
+        """
+        if self._box_best is not None:
+            return self._box_best
+        from scipy.optimize import minimize, minimize_scalar
+
+        lo, hi = self.box_lo, self.box_hi
+        if lo.size == 1:
+            grid = np.linspace(lo[0], hi[0], 801)
+            sig = float(self.params["sigma"])
+            vals = self.exact_means(grid, np.full(grid.size, sig))
+            k = int(np.argmax(vals))
+            a, b = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
+            res = minimize_scalar(
+                lambda m: -float(self.exact_means(np.array([m]), np.array([sig]))[0]),
+                bounds=(a, b),
+                method="bounded",
+                options={"xatol": 1e-10},
+            )
+            best = max(float(vals[k]), -float(res.fun))
+        else:
+            gm = np.linspace(lo[0], hi[0], 201)
+            gr = np.linspace(lo[1], hi[1], 21)
+            mm, rr = np.meshgrid(gm, gr, indexing="ij")
+            vals = self.exact_means(mm.ravel(), np.exp(rr.ravel()))
+            k = int(np.argmax(vals))
+            x0 = np.array([mm.ravel()[k], rr.ravel()[k]])
+            res = minimize(
+                lambda x: -float(self.exact_means(x[:1], np.exp(x[1:]))[0]),
+                x0,
+                method="L-BFGS-B",
+                bounds=list(zip(lo, hi, strict=True)),
+                options={"ftol": 1e-15, "gtol": 1e-12},
+            )
+            best = max(float(vals[k]), -float(res.fun))
+        self._box_best = max(best, self.best_mean)
+        return self._box_best
+
+    def best_mean_for(self, agent: str) -> float:
+        """Optimum of the arm set searched by ``agent`` (box for OPTIMIST2, grid otherwise)."""
+        return self.box_best_mean() if agent == "optimist2" else self.best_mean
+
+    def played_means(self, agent: str, record: Any) -> NDArray[np.float64] | None:
+        """Exact means of the hyper-policies OPTIMIST2 played (``None`` for grid agents)."""
+        if agent != "optimist2":
+            return None
+        return self.exact_means(record.extras["x_mean"], record.extras["x_std"])
 
     def play(
         self,
@@ -247,9 +341,114 @@ class LQGBandit:
             return task.sample_payoff(theta, env_rng)
 
         res = run_agent(obj, sample_payoff, horizon, agent_rng)
+        if agent == "optimist2":
+            # the grid changes over time: keep the hyper-policy played at every step
+            # (column 0: the gain's mean and std)
+            means = np.asarray(res.extras["means"], dtype=np.float64)[:, 0]
+            stds = np.asarray(res.extras["stds"], dtype=np.float64)[:, 0]
+            return PlayResult(
+                arms=res.arms, payoffs=res.payoffs, extras={"x_mean": means, "x_std": stds}
+            )
         return PlayResult(arms=res.arms, payoffs=res.payoffs)
 
     # ------------------------------------------------------------------ validation
+    def optimist2_constants(self) -> dict[str, Any]:
+        r"""Constants of seed Thm 4.4.3 for the OPTIMIST2 box.
+
+        * ``d``: box dimension; ``half_widths`` :math:`h_i = (hi_i - lo_i)/2`; ``D``
+          :math:`= \max_i h_i` (the theorem's :math:`[-D, D]^d` after a translation, which
+          changes neither regret nor Lipschitz constants);
+        * ``L``: :math:`\ell_1` Lipschitz constant of :math:`\mu`, the largest coordinate
+          constant of :func:`mis_theory.bounds.lipschitz_gaussian_hyperpolicy_bounded` (payoff
+          in [0, 1]; the mean coordinate at the smallest std);
+        * ``log_v_eps``: :math:`\log\sup_{x,x'} d_{1+\epsilon}(p_x\|p_{x'})` over the box:
+          :math:`2(1+\epsilon)D^2/\sigma^2` for a fixed std (the log of
+          :func:`mis_theory.bounds.renyi_bound_fixed_std`), else the largest exact divergence
+          between the extreme means over a fine grid of std pairs.
+        """
+        from mis_theory.agents.optimist import diagonal_batch
+        from mis_theory.bounds import lipschitz_gaussian_hyperpolicy_bounded
+        from mis_theory.renyi import renyi_divergence_matrix
+
+        h = (self.box_hi - self.box_lo) / 2.0
+        d = int(h.size)
+        alpha = 1.0 + self.eps
+        if self.std_box is None:
+            sig = float(self.params["sigma"])
+            L = float(lipschitz_gaussian_hyperpolicy_bounded(sig, self.f_inf, "mean"))
+            log_v = 2.0 * alpha * float(h[0]) ** 2 / sig**2
+        else:
+            s_lo, s_hi = self.std_box
+            L = max(
+                float(lipschitz_gaussian_hyperpolicy_bounded(s_lo, self.f_inf, "mean")),
+                float(lipschitz_gaussian_hyperpolicy_bounded(s_lo, self.f_inf, "log_std")),
+            )
+            stds = np.exp(np.linspace(math.log(s_lo), math.log(s_hi), 41))
+            ends = np.array([self.box_lo[0], self.box_hi[0]])
+            mm, ss = np.meshgrid(ends, stds, indexing="ij")
+            batch = diagonal_batch(mm.ravel()[:, None], (ss.ravel() ** 2)[:, None])
+            log_v = float(np.max(renyi_divergence_matrix(batch, batch, alpha)))
+        return {"d": d, "half_widths": h.tolist(), "D": float(h.max()), "L": L, "log_v_eps": log_v}
+
+    def _validate_optimist2(self, result: ExperimentResult) -> dict[str, Any]:
+        from mis_theory.bounds import regret_bound_discretized
+
+        horizon = int(result.config.horizon)
+        T = horizon - 1
+        kappa = float(self.params.get("kappa", 2.0))
+        c = self.optimist2_constants()
+        v = math.exp(c["log_v_eps"]) if c["log_v_eps"] < 700 else math.inf
+        best = self.box_best_mean()
+        runs = []
+        thm_first = None
+        for rec, curve in zip(result.records["optimist2"], result.regret("optimist2"), strict=True):
+            mu = result.mu(rec)
+            delta0 = float(best - mu[0])
+            thm = float(
+                regret_bound_discretized(
+                    T,
+                    c["d"],
+                    kappa,
+                    self.delta,
+                    self.eps,
+                    v,
+                    self.f_inf,
+                    c["L"],
+                    c["D"],
+                    delta0=delta0,
+                )
+            )
+            thm_first = thm if thm_first is None else thm_first
+            runs.append(
+                validate_optimist2_run(
+                    self,
+                    rec.extras["x_mean"],
+                    rec.extras["x_std"],
+                    curve,
+                    delta0=delta0,
+                    theorem_bound=thm,
+                    constants=c,
+                    kappa=kappa,
+                )
+            )
+        log10_thm = log10_theorem_excess_discretized(
+            T, c["d"], kappa, self.delta, self.eps, c["log_v_eps"], self.f_inf, c["L"], c["D"]
+        )
+        max_gap_box = float(best - np.min(self.arm_means))
+        return {
+            "theorem": "4.4.3",
+            "kappa": kappa,
+            "best_mean_box": best,
+            **c,
+            "v_eps": v if math.isfinite(v) else None,
+            "theorem_bound": thm_first,
+            "log10_theorem_bound_minus_delta0": log10_thm,
+            "theorem_vacuous": bool(log10_thm >= math.log10((T + 1) * max(max_gap_box, 1e-300))),
+            **_fraction_block(runs, self.delta),
+            "data_dependent_final_mean": float(np.mean([r["data_dependent_final"] for r in runs])),
+            "runs": runs,
+        }
+
     def validate(self, result: ExperimentResult) -> dict[str, Any]:
         """Regret validation of seed Thm 4.4.1 and (A.21) for every OPTIMIST run.
 
@@ -292,6 +491,8 @@ class LQGBandit:
         }
         if self.std_box is not None:
             out["std_box"] = list(self.std_box)
+        if "optimist2" in result.agents:
+            out["optimist2"] = self._validate_optimist2(result)
         if "optimist" not in result.agents:
             return out
         delta0 = float(gaps[self.initial_arm])
@@ -333,6 +534,13 @@ class LQGBandit:
         return out
 
 
+def _log10_core(T: int, eps: float, log_v_eps: float, f_inf: float, log_term: float) -> float:
+    a = eps / (1.0 + eps)
+    c = (1.0 + eps) * (2.0 * math.sqrt(2.0) + 5.0 / 3.0) * f_inf
+    ln = math.log(c) + math.log(T) / (1.0 + eps) + a * (log_v_eps + math.log(log_term))
+    return ln / math.log(10.0)
+
+
 def log10_theorem_excess(
     T: int, K: int, delta: float, eps: float, log_v_eps: float, f_inf: float
 ) -> float:
@@ -346,11 +554,48 @@ def log10_theorem_excess(
     finite even when :math:`v_\epsilon` overflows float64 (for instance
     :math:`\log v_\epsilon = 900`), so that *how* vacuous the bound is can be reported.
     """
-    a = eps / (1.0 + eps)
-    c = (1.0 + eps) * (2.0 * math.sqrt(2.0) + 5.0 / 3.0) * f_inf
     log_term = 2.0 * math.log(T) + math.log(math.pi**2 * K / (3.0 * delta))
-    ln = math.log(c) + math.log(T) / (1.0 + eps) + a * (log_v_eps + math.log(log_term))
-    return ln / math.log(10.0)
+    return _log10_core(T, eps, log_v_eps, f_inf, log_term)
+
+
+def log10_theorem_excess_discretized(
+    T: int,
+    d: int,
+    kappa: float,
+    delta: float,
+    eps: float,
+    log_v_eps: float,
+    f_inf: float,
+    L: float,
+    D: float,
+) -> float:
+    r""":math:`\log_{10}` of the Thm 4.4.3 bound minus :math:`\Delta_0`, in log space:
+    :math:`C_1 d T^{1-1/\kappa} + C_2 T^{\frac{1}{1+\epsilon}}[v_\epsilon((2 + d/\kappa)\log T
+    + d\log 2 + \log\frac{\pi^2}{3\delta})]^{\frac{\epsilon}{1+\epsilon}}`."""
+    log_term = (
+        (2.0 + d / kappa) * math.log(T) + d * math.log(2.0) + math.log(math.pi**2 / (3.0 * delta))
+    )
+    core = _log10_core(T, eps, log_v_eps, f_inf, log_term) * math.log(10.0)
+    disc = kappa / (kappa - 1.0) * L * D * d * T ** (1.0 - 1.0 / kappa)
+    return (
+        float(np.logaddexp(core, math.log(disc)) / math.log(10.0))
+        if disc > 0
+        else core / math.log(10.0)
+    )
+
+
+def _fraction_block(runs: list[dict[str, Any]], delta: float) -> dict[str, Any]:
+    n = len(runs)
+    frac_thm = sum(r["within_theorem"] for r in runs) / n
+    frac_dd = sum(r["within_data_dependent_all_t"] for r in runs) / n
+    ok = frac_thm >= 1.0 - delta and frac_dd >= 1.0 - delta
+    return {
+        "fraction_within_theorem": frac_thm,
+        "fraction_within_data_dependent": frac_dd,
+        "required_fraction": 1.0 - delta,
+        "ok": bool(ok),
+        "flag": None if ok else "fewer than 1 - delta of the runs satisfy a high-probability bound",
+    }
 
 
 def _mean_or_none(values: list[float | None]) -> float | None:
@@ -364,6 +609,7 @@ def realised_beta(
     n_arms: int,
     delta: float,
     eps: float,
+    log_inv_delta: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     r"""Radii :math:`\beta_t(x_t)`, ``t = 1..T``, of the arms OPTIMIST actually played.
 
@@ -376,7 +622,9 @@ def realised_beta(
         \qquad \beta_t(x) = \Bigl(\frac{\hat d_t(x)\log(1/\delta_t)}{t}\Bigr)^{\frac{\epsilon}{1+\epsilon}},
 
     with :math:`n_j(t)` the pulls of arm ``j`` among :math:`x_0, \dots, x_{t-1}` and
-    :math:`\delta_t` of seed Thm 4.4.1. Thm 4.1.1 (and so (A.14)) still holds with the upper
+    :math:`\delta_t` of seed Thm 4.4.1 (or the given ``log_inv_delta[t-1]``, for instance the
+    schedule of Thm 4.4.3 for OPTIMIST2, whose "arms" are then the distinct hyper-policies
+    it played). Thm 4.1.1 (and so (A.14)) still holds with the upper
     bound :math:`\hat d` in place of :math:`d` in both :math:`M_t` and the radius, since the
     bias and variance bounds of Lemma 4.1.1 are increasing in :math:`d`.
 
@@ -403,7 +651,12 @@ def realised_beta(
     np.log(counts_before, out=log_counts, where=counts_before > 0)
     log_s = logsumexp(neg_d + log_counts, axis=1)  # D >= 0, so no inf - inf
     log_d = np.log(t) - log_s  # +inf when every past behaviour has D = inf
-    lid = np.asarray(log_inv_delta_discrete(t, n_arms, delta), dtype=np.float64)
+    if log_inv_delta is None:
+        lid = np.asarray(log_inv_delta_discrete(t, n_arms, delta), dtype=np.float64)
+    else:
+        lid = np.asarray(log_inv_delta, dtype=np.float64)
+        if lid.shape != t.shape:
+            raise ValueError(f"log_inv_delta must have shape {t.shape}, got {lid.shape}")
     with np.errstate(over="ignore"):
         d_hat = np.where(log_d < 700.0, np.exp(np.minimum(log_d, 700.0)), np.inf)
     beta = np.asarray(beta_t(d_hat, t, lid, eps), dtype=np.float64)
@@ -498,7 +751,14 @@ def write_figures(
     paths["regret"] = str(out / "regret.png")
     best = int(np.argmax(problem.arm_means))
     plots.plot_selected_arms(
-        {a: problem.mus[result.records[a][0].arms] for a in result.agents},
+        {
+            a: (
+                np.asarray(result.records[a][0].extras["x_mean"])
+                if a == "optimist2"
+                else problem.mus[result.records[a][0].arms]
+            )
+            for a in result.agents
+        },
         out / "selected_arms.png",
         best=float(problem.mus[best]),
     )
@@ -543,3 +803,66 @@ def write_figures(
         )
         paths["regret_bounds"] = str(out / "regret_bounds.png")
     return paths
+
+
+def validate_optimist2_run(
+    problem: LQGBandit,
+    x_mean: NDArray[np.float64],
+    x_std: NDArray[np.float64],
+    regret_curve: NDArray[np.float64],
+    *,
+    delta0: float,
+    theorem_bound: float,
+    constants: Mapping[str, Any],
+    kappa: float,
+) -> dict[str, Any]:
+    r"""One OPTIMIST2 run against seed Thm 4.4.3 and its data-dependent form (A.56):
+
+    .. math::
+        R(t) \le \Delta_0 + (c^+ + c^-)\sum_{s=1}^{t}\beta_s(x_s)
+              + L \sum_{s=1}^{t}\frac{\sum_i h_i}{\tau_s},
+
+    with :math:`\beta_s` from the harmonic-mean bound over the distinct hyper-policies played
+    so far and :math:`\delta_s` of Thm 4.4.3; :math:`\sum_i h_i/\tau_s` bounds the
+    :math:`\ell_1` distance from any point of the box to its nearest cell centre
+    (the seed's :math:`LDd/\tau_t`, erratum ``grid-voxel-side`` for why cell centres).
+    """
+    from mis_theory.agents.optimist import diagonal_batch
+    from mis_theory.bounds import (
+        data_dependent_regret_bound,
+        log_inv_delta_discretized,
+        tau_schedule,
+    )
+    from mis_theory.renyi import renyi_divergence_matrix
+
+    curve = np.asarray(regret_curve, dtype=np.float64)
+    pairs = np.column_stack([np.ravel(x_mean), np.ravel(x_std)])
+    uniq, ids = np.unique(pairs, axis=0, return_inverse=True)
+    ids = np.ravel(ids).astype(np.int64)
+    batch = diagonal_batch(uniq[:, :1], uniq[:, 1:] ** 2)
+    div = renyi_divergence_matrix(batch, batch, 1.0 + problem.eps)
+    horizon = ids.size
+    t = np.arange(1, horizon, dtype=np.int64)
+    d = int(constants["d"])
+    lid = np.asarray(log_inv_delta_discretized(t, d, kappa, problem.delta), dtype=np.float64)
+    beta, log_d, _ = realised_beta(ids, div, uniq.shape[0], problem.delta, problem.eps, lid)
+    tau = np.asarray(tau_schedule(t, kappa), dtype=np.float64)
+    disc = float(problem.optimist2_constants()["L"]) * float(np.sum(constants["half_widths"])) / tau
+    dd = np.concatenate(
+        [
+            [delta0],
+            np.asarray(data_dependent_regret_bound(delta0, beta, problem.f_inf, cumulative=True))
+            + np.cumsum(disc),
+        ]
+    )
+    slack = 1e-12 * max(1.0, float(dd[-1])) if np.isfinite(dd[-1]) else 0.0
+    return {
+        "final_regret": float(curve[-1]),
+        "delta0": float(delta0),
+        "within_theorem": bool(curve[-1] <= theorem_bound),
+        "data_dependent_final": float(dd[-1]),
+        "within_data_dependent_all_t": bool(np.all(curve <= dd + slack)),
+        "log_v_realised": float(np.max(log_d)) if log_d.size else 0.0,
+        "distinct_hyperpolicies": int(uniq.shape[0]),
+        "regret_slope": loglog_slope(curve),
+    }

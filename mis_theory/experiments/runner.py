@@ -78,6 +78,12 @@ class Problem(Protocol):
         Exact expected payoff of every arm (payoff units).
     best_mean : float
         :math:`\mu^* = \sup_x \mu(x)`; for a fixed discrete arm set ``max(arm_means)``.
+
+    A problem may also define ``best_mean_for(agent) -> float`` when agents search different
+    arm sets (OPTIMIST2 searches the continuous box, the others its K-point grid): each agent's
+    regret is then measured against the optimum of its own arm set, as in the theorems; and
+    ``played_means(agent, record) -> ndarray | None``, the exact means of the arms a record
+    played when they are not indices into ``arm_means`` (evaluated in the parent process).
     """
 
     arm_means: NDArray[np.float64]
@@ -153,8 +159,11 @@ class ExperimentConfig:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able description (what ``results.json`` records under ``"config"``)."""
+        from mis_theory import __version__
+
         return {
             "name": self.name,
+            "mis_theory_version": __version__,
             "horizon": int(self.horizon),
             "params": dict(self.params),
             "problem_factory": _qualname(self.problem_factory),
@@ -202,8 +211,10 @@ def execute_run(config: ExperimentConfig, agent: str, run: int, seed: int) -> Ru
             f"problem.play({agent!r}) returned {arms.shape} arms, expected ({config.horizon},)"
         )
     # For a fixed arm set mu stays None: the parent computes mu = arm_means[arms] from its
-    # own copy of the exact means, so that regret cannot depend on a worker's floating-point
-    # environment (thread counts change BLAS summation order at the 1e-11 level).
+    # own copy of the exact means, so the regret of every run is measured against one and the
+    # same mu* (a worker that built its problem from a different library build, or on another
+    # machine of a Dask cluster, could otherwise differ at the 1e-11 level, which was seen
+    # once while the task module was being edited during a run).
     mu = None if result.mu is None else np.asarray(result.mu, dtype=np.float64)
     return RunRecord(
         agent=agent,
@@ -249,15 +260,24 @@ class ExperimentResult:
     records: dict[str, list[RunRecord]]
     resumed: int = 0
     validation: dict[str, Any] | None = None
+    best_means: dict[str, float] = field(default_factory=dict)
+    played_means: dict[tuple[str, int], NDArray[np.float64]] = field(default_factory=dict)
+
+    def best_mean_of(self, agent: str) -> float:
+        r""":math:`\mu^*` of the arm set searched by ``agent`` (default :attr:`best_mean`)."""
+        return float(self.best_means.get(agent, self.best_mean))
 
     def regret(self, agent: str) -> NDArray[np.float64]:
         """Cumulative regret curves of ``agent``, shape (runs, horizon)."""
         return np.stack(
-            [cumulative_regret(self.mu(r), self.best_mean) for r in self.records[agent]]
+            [cumulative_regret(self.mu(r), self.best_mean_of(agent)) for r in self.records[agent]]
         )
 
     def mu(self, record: RunRecord) -> NDArray[np.float64]:
         """Exact mean payoff of the arm played at each step of ``record``."""
+        cached = self.played_means.get((record.agent, record.run))
+        if cached is not None:
+            return cached
         if record.mu is not None:
             return np.asarray(record.mu, dtype=np.float64)
         return self.arm_means[record.arms]
@@ -399,7 +419,18 @@ def run_experiment(
         best_mean=float(problem.best_mean),
         records={a: [done[(a, r)] for r in range(runs)] for a in agents},
         resumed=resumed,
+        best_means={
+            a: float(problem.best_mean_for(a)) for a in agents if hasattr(problem, "best_mean_for")
+        },
     )
+    if hasattr(problem, "played_means"):
+        # exact means of time-varying arms, computed here in the parent so that mu(x_t) and
+        # mu* come from one and the same numerical evaluation
+        for agent in agents:
+            for rec in result.records[agent]:
+                mu = problem.played_means(agent, rec)
+                if mu is not None:
+                    result.played_means[(agent, rec.run)] = np.asarray(mu, dtype=np.float64)
     validation: dict[str, Any] | None = None
     if validate and hasattr(problem, "validate"):
         validation = problem.validate(result)
@@ -418,6 +449,7 @@ def results_dict(result: ExperimentResult, validation: Mapping[str, Any] | None 
             "arm_means": result.arm_means,
             "best_arm": int(np.argmax(result.arm_means)),
             "best_mean": result.best_mean,
+            "best_mean_per_agent": {a: result.best_mean_of(a) for a in result.agents},
             "regret_definition": "sum_{s=0}^{t} (max_x mu(x) - mu(x_s)) from exact arm means",
             "validation": dict(validation) if validation is not None else {},
         }

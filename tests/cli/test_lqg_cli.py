@@ -138,7 +138,12 @@ def test_json_summary_is_one_object(small_run, capsys):
     assert set(payload["agents"]) == {"optimist", "ucb1", "gpucb"}
 
 
-def test_learn_std_grid_respects_the_corrected_std_box(tmp_path):
+def test_learn_std_grid_and_optimist2_on_the_box(tmp_path):
+    """5.2.2 grid with the corrected std box; OPTIMIST2 searches the (mu, log-std) box and its
+    regret is measured from the exact means of the hyper-policies it played against the box
+    optimum (>= the best grid arm)."""
+    from mis_theory.experiments.lqg import lqg_config, make_lqg_bandit
+
     out = tmp_path / "std"
     argv = [
         "--arms",
@@ -151,7 +156,7 @@ def test_learn_std_grid_respects_the_corrected_std_box(tmp_path):
         "--runs",
         "2",
         "--agents",
-        "optimist,gpucb",
+        "optimist,optimist2,gpucb",
         "--quiet",
         "--no-figures",
         "--out",
@@ -163,6 +168,20 @@ def test_learn_std_grid_respects_the_corrected_std_box(tmp_path):
     assert 1.0 < hi / lo < np.sqrt(2.0)  # sigma_max / sigma_min < sqrt(alpha/(alpha-1)), alpha=2
     # v_eps is finite (the corrected box), though exp(max D) may exceed float64
     assert np.isfinite(data["validation"]["log_v_eps"])
+    best = data["best_mean_per_agent"]
+    assert best["optimist2"] >= best["optimist"] == best["gpucb"] == data["best_mean"]
+    pb = make_lqg_bandit(lqg_config(arms=20, std_levels=4, learn_std=True, horizon=120).params)
+    for run in range(2):
+        with np.load(out / "checkpoints" / f"optimist2-{run}.npz") as ck:
+            mu = pb.exact_means(ck["extra__x_mean"], ck["extra__x_std"])
+            assert np.all(
+                (ck["extra__x_std"] >= lo * (1 - 1e-12)) & (ck["extra__x_std"] <= hi * (1 + 1e-12))
+            )
+        expected = np.cumsum(best["optimist2"] - mu)[-1]
+        assert data["agents"]["optimist2"]["runs"][run] == pytest.approx(expected, rel=1e-9)
+    o2 = data["validation"]["optimist2"]
+    assert o2["theorem"] == "4.4.3" and o2["d"] == 2
+    assert 0.0 <= o2["fraction_within_data_dependent"] <= 1.0
 
 
 @pytest.mark.parametrize(
