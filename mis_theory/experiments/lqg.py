@@ -481,6 +481,21 @@ class LQGBandit:
                 "when all past pulls are one arm)"
             ),
             "arm_means_numerical_error": self.arm_means_error,
+            "payoff_units": {
+                "payoff": "1 + R / C_max (affine map of the true return range [-C_max, 0])",
+                "C_max": float(self.task.cost_max),
+                "seed_R_max": float(self.task.discounts.sum()),
+                "regret_to_seed_return_units": float(
+                    self.task.cost_max / self.task.discounts.sum()
+                ),
+                "note": (
+                    "the seed divided returns by R_max = sum_h gamma^h (erratum "
+                    "eq-5.7-payoff-normalisation) and measured regret against a constant; "
+                    "multiplying our regret by C_max / R_max expresses it in the seed's units, "
+                    "but the agents' exploration depends on the payoff scale, so the numbers "
+                    "are not the same experiment"
+                ),
+            },
             "slopes": {
                 a: {
                     "mean_curve": loglog_slope(result.regret(a).mean(axis=0)),

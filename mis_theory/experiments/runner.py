@@ -261,6 +261,8 @@ class ExperimentResult:
     resumed: int = 0
     validation: dict[str, Any] | None = None
     best_means: dict[str, float] = field(default_factory=dict)
+    wall_time_elapsed_s: float = 0.0
+    """Wall-clock seconds of this call's runs (resumed runs excluded)."""
     played_means: dict[tuple[str, int], NDArray[np.float64]] = field(default_factory=dict)
 
     def best_mean_of(self, agent: str) -> float:
@@ -383,6 +385,7 @@ def run_experiment(
                 if rec is not None:
                     done[(agent, run)] = rec
     resumed = len(done)
+    started = time.perf_counter()
     # Interleave agents within a run so that slow agents start early on every worker.
     pending = [(a, r) for r in range(runs) for a in agents if (a, r) not in done]
 
@@ -408,6 +411,7 @@ def run_experiment(
             bar.update(1)
     finally:
         bar.close()
+    elapsed = time.perf_counter() - started
 
     problem = _problem(config)
     result = ExperimentResult(
@@ -419,6 +423,7 @@ def run_experiment(
         best_mean=float(problem.best_mean),
         records={a: [done[(a, r)] for r in range(runs)] for a in agents},
         resumed=resumed,
+        wall_time_elapsed_s=elapsed,
         best_means={
             a: float(problem.best_mean_for(a)) for a in agents if hasattr(problem, "best_mean_for")
         },
@@ -445,6 +450,7 @@ def results_dict(result: ExperimentResult, validation: Mapping[str, Any] | None 
     return _jsonable(
         {
             "config": {**result.config.to_dict(), "seed": result.seed, "runs": result.runs},
+            "wall_time_elapsed_s": result.wall_time_elapsed_s,
             "agents": result.summary(),
             "arm_means": result.arm_means,
             "best_arm": int(np.argmax(result.arm_means)),
