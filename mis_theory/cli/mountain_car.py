@@ -154,9 +154,8 @@ class ControlProblem:
         for t in range(horizon):
             arm = int(ag.select())
             if record_terms and ag.t > 0:
-                idx = ag.indices()[arm]
-                b = ag.thresholds_and_bonuses()[1][arm]
-                bonus[t], estimate[t] = b, idx - b
+                bonus[t] = ag.thresholds_and_bonuses()[1][arm]
+                estimate[t] = ag.estimates()[arm]
             mean, _ = ag.arm_parameters(arm)
             theta = ag.sample_theta(arm, agent_rng)
             f = self.task.sample_payoff(theta, env_rng)
@@ -440,8 +439,12 @@ def resolve_pgpe_lr(args: argparse.Namespace, task: Any, lo: np.ndarray, hi: np.
 
 
 def execute(args: argparse.Namespace, config: Any, extra: dict[str, Any], *, labels: list[str],
-            seed_reported: Mapping[str, tuple[float, float]] | None, title: str) -> int:  # fmt: skip
-    """Run, write ``returns.csv``/``control.json``/figures and report."""
+            seed_reported: Mapping[str, tuple[float, float]] | None, title: str,
+            post: Any = None) -> int:  # fmt: skip
+    """Run, write ``returns.csv``/``control.json``/figures and report.
+
+    ``post(result)`` may return a JSON-able summary stored under ``"bonus_vs_estimate"``.
+    """
     from mis_theory.experiments import CheckpointMismatchError, run_experiment
     from mis_theory.experiments.checkpoint import atomic_write_text
 
@@ -455,6 +458,8 @@ def execute(args: argparse.Namespace, config: Any, extra: dict[str, Any], *, lab
     except CheckpointMismatchError as exc:
         raise CLIError(str(exc), "--out") from None
     summary = control_summary(result, seed_reported)
+    if post is not None:
+        extra = {**extra, "bonus_vs_estimate": post(result)}
     out = Path(args.out)
     atomic_write_text(out / "returns.csv", returns_csv(result))
     report = {"config": result.config.to_dict(), "seed": args.seed, "runs": args.runs,
