@@ -36,7 +36,7 @@ __all__: list[str] = []
 
 C_UP = math.sqrt(2.0) + 1.0 / 3.0  # (4.5)
 C_LO = math.sqrt(2.0) + 4.0 / 3.0  # (4.6)
-FALSE_ALARM = 1e-3
+FALSE_ALARM = 1e-3  # per check: split over its configurations (Bonferroni)
 POWER = 0.9
 
 
@@ -173,7 +173,7 @@ def _concentration(side: str, budget: Budget) -> CheckResult:
             dev = mu - est
             bound = sim["dev_lo"]
         k = int(np.sum(dev > bound))
-        test = rate_test(k, reps, cfg.delta, FALSE_ALARM, POWER)
+        test = rate_test(k, reps, cfg.delta, FALSE_ALARM / len(_CONFIGS), POWER)
         q = float(np.quantile(dev, 1.0 - cfg.delta))
         any_reject |= test.reject
         worst_lib = max(worst_lib, sim["lib_rel_diff"])
@@ -200,8 +200,9 @@ def _concentration(side: str, budget: Budget) -> CheckResult:
     return CheckResult(
         "statistical",
         verdict,
-        f"{eq}: exact one-sided binomial test of H0: failure rate <= delta (false alarm "
-        f"{FALSE_ALARM:g} per configuration, power {POWER:g}); "
+        f"{eq}: exact one-sided binomial tests of H0: failure rate <= delta (false alarm "
+        f"{FALSE_ALARM:g} per check, {FALSE_ALARM / len(_CONFIGS):g} per configuration, power "
+        f"{POWER:g}); "
         + "; ".join(parts)
         + f"; the bound is conservative by the factor 1/(q/bound); library M_N, bounds and "
         f"estimator agree to {worst_lib:.2g}",
@@ -232,8 +233,9 @@ _THM_HYP = (
     hypotheses=_THM_HYP,
 )
 def _check_upper(budget: Budget) -> CheckResult:
-    """Statistical: false alarm 1e-3 per configuration (4 configurations), power 0.9; the
-    smallest detectable violation (rate >= delta + x) is stated in the evidence."""
+    """Statistical: false alarm <= 1e-3 for the check (2.5e-4 per configuration, 4
+    configurations), power 0.9; the smallest detectable violation (rate >= delta + x) is stated
+    in the evidence (about delta + 0.003 .. 0.014 with 20000 repetitions)."""
     return _concentration("upper", budget)
 
 
@@ -246,7 +248,8 @@ def _check_upper(budget: Budget) -> CheckResult:
     hypotheses=_THM_HYP,
 )
 def _check_lower(budget: Budget) -> CheckResult:
-    """Statistical: false alarm 1e-3 per configuration (4 configurations), power 0.9."""
+    """Statistical: false alarm <= 1e-3 for the check (2.5e-4 per configuration), power 0.9;
+    the smallest detectable violation is stated in the evidence."""
     return _concentration("lower", budget)
 
 
@@ -453,14 +456,16 @@ _UCB_SETTINGS = ((1.0, 0.05), (0.5, 0.1))
     ),
 )
 def _check_ucb(budget: Budget) -> CheckResult:
-    """Statistical: exact binomial test per (eps, delta, candidate) at false alarm 1e-3."""
+    """Statistical: exact binomial test per (eps, delta, candidate); false alarm <= 1e-3 for the
+    check (1e-4 per test, 10 tests), power 0.9 (detects rates >= about delta + 0.01)."""
     reps = budget.n(10000, minimum=1000)
     rng = budget.rng("ucb")
     parts, rows, reject, lib = [], [], False, 0.0
+    level = FALSE_ALARM / (len(_UCB_SETTINGS) * len(_CANDIDATES))
     samples = _index_samples(reps, rng)  # the same behaviours and samples for both settings
     for eps, delta in _UCB_SETTINGS:
         for r in _index_sim(eps, delta, samples):
-            test = rate_test(r["fail_correct"], reps, delta, FALSE_ALARM, POWER)
+            test = rate_test(r["fail_correct"], reps, delta, level, POWER)
             reject |= test.reject
             lib = max(lib, r["lib_bonus_rel_diff"])
             rows.append({"eps": eps, **r, **test.as_dict()})
@@ -475,7 +480,8 @@ def _check_ucb(budget: Budget) -> CheckResult:
         verdict,
         f"t={_T} fixed behaviours N(m_j,1), m_j in [-1,1]: B_t(x) < mu(x) in "
         + "; ".join(parts)
-        + f"; no test rejects H0 at {FALSE_ALARM:g}; mis_theory exploration_bonus matches to {lib:.2g}",
+        + f"; no test rejects H0 (false alarm {FALSE_ALARM:g} per check, {level:.2g} per test); "
+        f"mis_theory exploration_bonus matches to {lib:.2g}",
         {"reps": reps, "rows": rows},
     )
 
@@ -491,13 +497,14 @@ def _check_ucb(budget: Budget) -> CheckResult:
 )
 def _check_bonus_arm(budget: Budget) -> CheckResult:
     """Statistical: the printed bonus (x_t taken as the central behaviour x_{t/2}) against the
-    corrected one; exact binomial tests at false alarm 1e-3."""
+    corrected one; exact binomial tests, false alarm <= 1e-3 for the check (1e-4 per test)."""
     reps = budget.n(10000, minimum=1000)
     rng = budget.rng("bonus-arm")
     eps, delta = 1.0, 0.05
     rows = _index_sim(eps, delta, _index_samples(reps, rng))
-    printed_tests = [rate_test(r["fail_printed"], reps, delta, FALSE_ALARM, POWER) for r in rows]
-    correct_tests = [rate_test(r["fail_correct"], reps, delta, FALSE_ALARM, POWER) for r in rows]
+    level = FALSE_ALARM / (2 * len(rows))
+    printed_tests = [rate_test(r["fail_printed"], reps, delta, level, POWER) for r in rows]
+    correct_tests = [rate_test(r["fail_correct"], reps, delta, level, POWER) for r in rows]
     printed_bad = any(t.reject for t in printed_tests)
     correct_ok = not any(t.reject for t in correct_tests)
     verdict = "erratum" if (printed_bad and correct_ok) else ("holds" if correct_ok else "fails")
