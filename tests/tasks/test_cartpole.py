@@ -156,3 +156,22 @@ def test_validation():
         CartPoleSwingUp(fall_reward=5.0)
     with pytest.raises(ValueError, match="thetas"):
         CartPoleSwingUp().simulate(np.zeros((2, 3)), np.random.default_rng(0))
+
+
+def test_cli_cartpole_records_bonus_and_estimate(tmp_path):
+    """`mis-theory cartpole` end to end: OPTIMIST2's bonus at sigma = 0.001 is infinite for
+    almost every selected arm (never-played grid points share no information)."""
+    import json
+
+    from mis_theory.cli import main
+
+    out = tmp_path / "cp"
+    argv = ["cartpole", "--horizon", "30", "--runs", "1", "--backend", "serial",
+            "--quiet", "--no-figures", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    report = json.loads((out / "control.json").read_text())
+    bonus = report["bonus_vs_estimate"]
+    assert bonus["iterations"] == 29
+    assert bonus["fraction_bonus_infinite"] > 0.5
+    assert bonus["fraction_bonus_exceeds_payoff_bound"] == 1.0
+    assert -100.0 <= report["agents"]["optimist2"]["average_return"]["mean"] <= 100.0

@@ -187,3 +187,28 @@ def test_theta_shape_validation():
         task.simulate(np.zeros((3, 4)), np.random.default_rng(0))
     with pytest.raises(ValueError, match="NaN"):
         task.simulate(np.array([np.nan, 0.0]), np.random.default_rng(0))
+
+
+def test_cli_mountain_car_small_run_reproducible_and_resumes(tmp_path):
+    """`mis-theory mountain-car` end to end (tiny horizon, serial): outputs, resume, seeds."""
+    import json
+
+    from mis_theory.cli import main
+
+    argv = ["mountain-car", "--horizon", "40", "--runs", "2", "--backend", "serial",
+            "--agents", "optimist2,pgpe,pbpois,hoo", "--pgpe-lr", "1.0", "--batch-size", "5",
+            "--quiet", "--no-figures", "--json"]  # fmt: skip
+    out1, out2 = tmp_path / "a", tmp_path / "b"
+    assert main([*argv, "--out", str(out1)]) == 0
+    assert main([*argv, "--out", str(out2)]) == 0
+    r1 = json.loads((out1 / "control.json").read_text())
+    r2 = json.loads((out2 / "control.json").read_text())
+    assert r1["agents"].keys() == {"optimist2", "pgpe", "pbpois", "hoo"}
+    for a in r1["agents"]:
+        assert r1["agents"][a]["average_return"] == r2["agents"][a]["average_return"]
+        lo, hi = -50.0, 100.0
+        assert lo <= r1["agents"][a]["average_return"]["mean"] <= hi
+    assert (out1 / "returns.csv").read_text() == (out2 / "returns.csv").read_text()
+    # re-running resumes every run from the checkpoints
+    assert main([*argv, "--out", str(out1)]) == 0
+    assert main(["mountain-car", "--out", str(out1), "--horizon", "1"]) == 2
