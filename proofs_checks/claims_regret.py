@@ -755,18 +755,35 @@ def _grid(budget: Budget) -> CheckResult:
                 ex_v, smp_v = _max_l1_to_grid(vertex, D, d, rng, n_rand)
                 worst_vertex = min(worst_vertex, ex_v / bound)
                 rows.append((d, tau, ex_v / bound))
-    # library grid (Optimist2 uses cell centres): check its points are the cell centres
-    lib_ok, lib_note = True, ""
-    try:
-        from mis_theory.agents.optimist import _centres  # type: ignore[attr-defined]
+    # library grid: drive mis_theory's Optimist2 on a 2-D box and compare its candidate arms
+    # with the cell-centre product grid; also measure their covering distance directly
+    from mis_theory.agents.optimist import Optimist2
 
-        for tau in range(1, 9):
-            c = np.array([float(v) for v in _centres(tau)])
-            ref = (2 * np.arange(tau) + 1) / (2 * tau)
-            lib_ok &= bool(np.allclose(np.sort(c), ref, rtol=0, atol=1e-15))
-        lib_note = f"; mis_theory Optimist2 cell centres match (2i+1)/(2 tau): {lib_ok}"
-    except ImportError:
-        lib_note = "; (library cell-centre helper not found, not compared)"
+    agent = Optimist2([-D, -D], [D, D], f_inf=1.0, kappa=2, fixed_std=0.5, rng=rng, horizon=64)
+    lib_ok, lib_cover, taus = True, 0.0, []
+    for _ in range(budget.n(40, 12)):
+        arm = agent.select()
+        agent.update(arm, agent.sample_theta(arm, rng), 0.5)
+        tau = agent.tau
+        if tau in taus:
+            continue
+        taus.append(tau)
+        pts = agent.grid_points()
+        c1 = -D + (2 * np.arange(tau) + 1) * D / tau
+        ref = np.array([(a, b) for a in c1 for b in c1])
+        same = pts.shape == ref.shape and np.allclose(
+            np.array(sorted(map(tuple, pts))), np.array(sorted(map(tuple, ref))), atol=1e-12
+        )
+        lib_ok &= bool(same)
+        x = rng.uniform(-D, D, size=(2000, 2))
+        x[0] = (D, D)
+        dist = np.min(np.abs(x[:, None, :] - pts[None, :, :]).sum(-1), axis=1)
+        lib_cover = max(lib_cover, float(dist.max()) / (2 * D / tau))
+    lib_note = (
+        f"; mis_theory Optimist2 grids for tau in {taus} are the cell-centre grids: "
+        f"{lib_ok}, covering distance / (Dd/tau) = {lib_cover:.4f}"
+    )
+    lib_ok &= lib_cover <= 1 + 1e-12
     seed_wrong = worst_vertex > 1.0  # vertex grid violates Dd/tau for every tau >= 2
     centre_ok = worst_centre <= 1 + 1e-12
     ok = centre_ok and lib_ok
@@ -1021,7 +1038,9 @@ def _cplx3(budget: Budget) -> CheckResult:
         r = float(np.max(grid / tt))  # per-iteration work / t^2 = grid * t / t^2
         rows[f"kappa=d={d}"] = r
         # Theta(t): ceil(t^(1/d))^d >= t always, and <= 2^(d-1) t
-        ok &= r <= 2 ** (d - 1) + 1e-9 and bool(np.all(grid >= tt))
+        lo = float(np.min(grid / tt))
+        rows[f"min kappa=d={d}"] = lo
+        ok &= r <= 2 ** (d - 1) + 1e-9 and lo >= 1.0
     for d, zeta in ((4, 0.5), (6, 1.5), (3, 1.0)):
         kappa = Fraction(d) / Fraction(zeta)
         tau = np.asarray(bounds.tau_schedule(tt, kappa), dtype=float)
@@ -1031,8 +1050,9 @@ def _cplx3(budget: Budget) -> CheckResult:
     return CheckResult(
         "numeric",
         "holds" if ok else "fails",
-        f"t<={T}: max ceil(t^(1/d))^d / t = {rows} (<= 2^(d-1), so grid x O(t) = O(t^2) with "
-        f"a constant exponential in d); kappa = d/zeta: grid/t^zeta <= 2^d",
+        f"t<={T}: ceil(t^(1/d))^d / t (max, and min which must be >= 1) = {rows} (so grid "
+        f"size is Theta(t), <= 2^(d-1) t, and grid x O(t) = O(t^2) with a constant "
+        f"exponential in d); kappa = d/zeta: grid/t^zeta <= 2^d",
         details=rows,
     )
 
