@@ -28,6 +28,13 @@ OPTIMIST2 d = 2: (mean, log-std) box [-1, 1] x [log 0.15, log 0.2] (std ratio 1.
 sqrt(2)), kappa = 3.  OPTIMIST2 d = 4: a 2-state, 1-action clipped LQG (A = I, B = (1, 0.5)^T,
 Q = 0.9 I, R = 0.9, same gamma, H, noise and boxes), gains in [-1, 0.5]^2 and log-stds in
 [log 0.15, log 0.2]^2, kappa = 4 (tau = 9, 6561 grid points at the end).
+
+Measured (2-core Intel Xeon VM shared with other jobs, load average 6-11, numba 0.68,
+seed 0; serial kernel): OPTIMIST 2.0-2.8 s (target 3 s; cold numba compilation of all
+kernels about 9 s, cache load about 0.5-1 s), GP-UCB 0.43-0.68 s (target 10 s), UCB1
+0.18-0.34 s (target 1 s), OPTIMIST2 d = 2 9.6-11.8 s (target 30 s), OPTIMIST2 d = 4
+123-185 s, peak RSS 616 MB (target 10 min); ``--quick`` d = 4 (T = 1500) about 9 s.
+The index kernel is vectorised (AVX2) and memory-bandwidth bound (about 0.3-0.6 G terms/s).
 """
 
 from __future__ import annotations
