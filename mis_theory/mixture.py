@@ -825,7 +825,7 @@ class _Integrand:
     """Vectorised log-integrand :math:`\alpha\\log p + (1-\alpha)\\log\\Phi` (or KL integrand).
 
     In d = 1 a pure-Python scalar twin (``scalar``) avoids the per-call array overhead inside
-    ``scipy.integrate.quad`` (about 100x faster per point).
+    ``scipy.integrate.quad`` (0.03 s instead of 0.65 s for a 1-D integral, 3 components).
     """
 
     def __init__(self, p: Gaussian, q: GaussianMixture, a: float) -> None:
@@ -865,8 +865,8 @@ class _Integrand:
 
 def _envelopes(
     p: Gaussian, q: GaussianMixture, a: float
-) -> list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]]:
-    r"""Gaussian envelopes :math:`e^{h_k}` with :math:`\Lambda_k \succ 0`: (mode, cov, max h_k, log mass).
+) -> list[tuple[NDArray[np.float64], NDArray[np.float64], float, float, int]]:
+    r"""Gaussian envelopes :math:`e^{h_k}`, :math:`\Lambda_k \succ 0`: (mode, cov, max h_k, log mass, k).
 
     :math:`h_k = a\log p + (1-a)\log(\beta_k q_k)`; mode :math:`m_k = \Lambda_k^{-1}\eta_k`.
     """
@@ -874,7 +874,7 @@ def _envelopes(
     d = p.dim
     eye = np.eye(d)
     Pp = cho_solve((p.chol, True), eye)
-    for wk, qk in zip(q.weights, q.components, strict=True):
+    for k, (wk, qk) in enumerate(zip(q.weights, q.components, strict=True)):
         if wk <= 0 or (a > 1.0 and not renyi_finite(p, qk, a)):
             continue
         Pk = cho_solve((qk.chol, True), eye)
@@ -889,7 +889,7 @@ def _envelopes(
         cov = cho_solve((cl, True), eye)
         hmax = float(a * p.logpdf(mode) + (1.0 - a) * (math.log(wk) + qk.logpdf(mode)))
         logmass = hmax + 0.5 * d * _LOG_2PI - float(np.sum(np.log(np.diag(cl))))
-        out.append((mode, 0.5 * (cov + cov.T), hmax, logmass))
+        out.append((mode, 0.5 * (cov + cov.T), hmax, logmass, k))
     return out
 
 
@@ -920,7 +920,7 @@ def _box_and_points(
     if a > 1.0 and envs:
         lo = np.full(d, -np.inf)
         hi = np.full(d, np.inf)
-        for mode, cov, hmax, logmass in envs:
+        for mode, cov, hmax, logmass, _k in envs:
             s = hmax - c + T
             half = np.sqrt(2.0 * s * np.diag(cov))
             lo, hi = np.maximum(lo, mode - half), np.minimum(hi, mode + half)
@@ -937,7 +937,7 @@ def _box_and_points(
     else:
         lo = np.full(d, np.inf)
         hi = np.full(d, -np.inf)
-        for mode, cov, hmax, logmass in envs:
+        for mode, cov, hmax, logmass, _k in envs:
             s = hmax - c + T + math.log(len(envs))
             if s <= 0:
                 continue
@@ -1123,13 +1123,20 @@ def renyi_quadrature(
     * d = 1: ``scipy.integrate.quad`` (QUADPACK qagp, rel. tol 1e-12). d = 2:
       a vectorised adaptive tensor Gauss-Legendre cubature (8^2 against 16^2 nodes per cell,
       worst cells split in four) started on the breakpoint grid; every round is one vectorised
-      call, about 100x faster than ``nquad`` or a ``scipy.integrate.cubature`` call per cell.
-      d = 3: Gauss-Hermite tensor grids of 40^3 and 56^3 nodes around a Gaussian fitted to the
-      integrand (the widest positive-definite envelope, inflated 1.5x); ``error`` is the
-      difference of the two. Its accuracy is that of polynomial approximation of
-      :math:`f/G`: near machine precision when the components overlap (measured 1e-12 against
-      cubature for the test cases), poor for well-separated narrow components, which the
-      error estimate then shows.
+      call (0.2-0.7 s on the 2-D test cases, against 6-18 s for one
+      ``scipy.integrate.cubature`` call per cell at the same tolerance).
+    * d = 3: partition-of-unity Gauss-Hermite (:func:`_gh_partitioned`): :math:`f =
+      \sum_k f\,g_k/\sum_j g_j` over the integrable envelopes, each piece on the 56^3 grid of
+      its own envelope. ``error`` is the largest change against a 40^3 grid and against a
+      56^3 grid 1.5x wider. Measured against the adaptive cubature in 3-D (16^3 nodes per
+      cell, rel. err. < 1e-9): overlapping components (``test_gauss_hermite_3d_*`` case,
+      alpha = 0.5 and 2) agree to 3e-12 nats; two components of variance 0.6 at
+      :math:`\pm 3 e_1` with :math:`P = \mathcal N(0, I)`: alpha = 0.5 off by 7e-5 nats
+      (``error`` 1.8e-4, honest), alpha = 2 off by 0.44 nats (``error`` 5.1: flagged). Known
+      blind spot: at alpha > 1 a very narrow component with :math:`D_\alpha(P\|Q_k) = \infty`
+      (variance 1e-4 I inside :math:`P = \mathcal N(0, I)`) carves a dip of relative size
+      ~2e-5 that no grid sees, and ``error`` (1e-15) does not show it. Use
+      :func:`renyi_monte_carlo` as a cross-check in d = 3.
 
     Parameters
     ----------
@@ -1211,33 +1218,71 @@ def renyi_quadrature(
             log_integral=log_I,
         )
     envs = _envelopes(p, q, a)
-    if envs:
-        if a > 1.0:
-            mode, cov = min(envs, key=lambda e: e[3])[:2]
-        else:
-            mode, cov = max(envs, key=lambda e: float(np.linalg.slogdet(e[1])[1]))[:2]
-            # widen to cover every envelope (moment match of the envelope mixture)
-            ws = np.array([e[3] for e in envs])
-            ws = np.exp(ws - ws.max())
-            ws /= ws.sum()
-            mode = sum(w_ * e[0] for w_, e in zip(ws, envs, strict=True))
-            cov = sum(
-                w_ * (e[1] + np.outer(e[0] - mode, e[0] - mode))
-                for w_, e in zip(ws, envs, strict=True)
-            )
+    if not envs:  # finite, but no single envelope (d >= 2 exotic case): one wide grid
+        sc = 2.25 * p.cov
+        l1 = _gauss_hermite(f.log_f, p.mean, sc, 40)
+        l2 = _gauss_hermite(f.log_f, p.mean, sc, 56)
+        l3 = _gauss_hermite(f.log_f, p.mean, 4.0 * p.cov, 56)
     else:
-        mode, cov = p.mean, p.cov
-    cov = 2.25 * 0.5 * (cov + cov.T)
-    l1 = _gauss_hermite(f.log_f, mode, cov, 40)
-    l2 = _gauss_hermite(f.log_f, mode, cov, 56)
+        l1 = _gh_partitioned(p, q, a, envs, 40)
+        l2 = _gh_partitioned(p, q, a, envs, 56)
+        l3 = _gh_partitioned(p, q, a, envs, 56, scale=1.5)
     D = l2 / (a - 1.0)
+    rel = max(abs(math.expm1(l2 - l1)), abs(math.expm1(l2 - l3)))
     return QuadratureResult(
         D=max(D, 0.0),
-        error=abs(math.expm1(l2 - l1)) / abs(a - 1.0),
+        error=rel / abs(a - 1.0),
         method="gauss-hermite",
         alpha=a,
         log_integral=l2,
     )
+
+
+def _gh_partitioned(
+    p: Gaussian,
+    q: GaussianMixture,
+    a: float,
+    envs: list[tuple[NDArray[np.float64], NDArray[np.float64], float, float, int]],
+    n: int,
+    scale: float = 1.0,
+) -> float:
+    r"""Partition-of-unity Gauss-Hermite: :math:`\log\int f`, :math:`f = p^a\Phi^{1-a}`.
+
+    With the integrable envelopes :math:`g_k = e^{h_k}` (:math:`\Lambda_k \succ 0`) and
+    :math:`r_k = g_k/\sum_j g_j`, :math:`f = \sum_k f r_k` and each piece satisfies
+    :math:`f r_k \le g_k` (for :math:`a > 1`, :math:`f \le \min_j g_j`; for :math:`a < 1`,
+    :math:`f \le \sum_j g_j`), so :math:`f r_k / g_k` is bounded and smooth and the n^d
+    Gauss-Hermite rule of the Gaussian :math:`g_k` integrates it accurately even when the
+    components are far apart.
+    """
+    d = p.dim
+    t, w = special.roots_hermite(n)
+    grids = np.meshgrid(*([t] * d), indexing="ij")
+    T = np.stack([g.ravel() for g in grids], axis=1)
+    logW = np.sum(
+        np.stack(np.meshgrid(*([np.log(w)] * d), indexing="ij"), axis=0).reshape(d, -1), axis=0
+    )
+    base = logW + np.sum(T * T, axis=1)
+    idx = [e[4] for e in envs]
+    log_b = np.log(q.weights[idx])
+    pieces = []
+    for mode, cov, _hmax, _logmass, k in envs:
+        L = np.linalg.cholesky(scale * cov)
+        x = mode + math.sqrt(2.0) * T @ L.T
+        lp = np.asarray(p.logpdf(x), dtype=np.float64)
+        lqk = q.component_logpdf(x)  # (K, N)
+        lphi = special.logsumexp(
+            lqk
+            + np.log(np.where(q.weights > 0, q.weights, 1.0))[:, None]
+            + np.where(q.weights > 0, 0.0, -np.inf)[:, None],
+            axis=0,
+        )
+        h = a * lp[None, :] + (1.0 - a) * (log_b[:, None] + lqk[idx])
+        log_r = h[idx.index(k)] - special.logsumexp(h, axis=0)
+        log_f = a * lp + (1.0 - a) * lphi
+        log_jac = 0.5 * d * math.log(2.0) + float(np.sum(np.log(np.diag(L))))
+        pieces.append(float(special.logsumexp(base + log_f + log_r)) + log_jac)
+    return float(special.logsumexp(pieces))
 
 
 # ----------------------------------------------------------------------------- Monte Carlo
