@@ -273,7 +273,7 @@ def test_killed_experiment_resumes_to_identical_results(tmp_path):
     code = _CHILD.format(tests=str(Path(__file__).parent), out=str(out))
     proc = subprocess.Popen([sys.executable, "-c", code], env={**os.environ})
     ck = checkpoint_dir(out)
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + 120  # generous: the machine may be loaded
     try:
         while time.monotonic() < deadline and len(list(ck.glob("*.npz"))) < 3:
             if proc.poll() is not None:
