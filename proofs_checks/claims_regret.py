@@ -171,8 +171,20 @@ _META_CONST = dict(
 def _const_symbolic(budget: Budget) -> CheckResult:
     sp = _sp()
     e, f = sp.symbols("epsilon f", positive=True)
-    c_minus = sp.sqrt(2) * 1 + sp.Rational(1, 3) * 1  # coefficients of (A.11)
-    c_plus = c_minus + 1  # (A.12)-(A.13): + bias coefficient
+    # derive the coefficients of (A.11)/(A.13) from the terms at M_N (not typed in)
+    N, d, L = sp.symbols("N d L", positive=True)
+    M = (N * d**e / L) ** (1 / (1 + e))
+    x = (d * L / N) ** (e / (1 + e))
+
+    def coef(term):
+        lc = sp.simplify(sp.expand(sp.expand_log(sp.log(term) - sp.log(x), force=True)))
+        return sp.simplify(sp.exp(lc))
+
+    c_var = coef(sp.sqrt(2 * M ** (1 - e) * d**e * L / N))
+    c_rng = coef(M * L / (3 * N))
+    c_bias = coef(M ** (-e) * d**e)
+    c_minus = c_var + c_rng  # (A.10)-(A.11): variance + range terms
+    c_plus = c_minus + c_bias  # (A.12)-(A.13): + bias term
     seed_cm, seed_cp = sp.sqrt(2) + sp.Rational(1, 3), sp.sqrt(2) + sp.Rational(4, 3)
     seed_sum = 2 * sp.sqrt(2) + sp.Rational(5, 3)
     seed_C = (1 + e) * seed_sum * f
@@ -196,8 +208,9 @@ def _const_symbolic(budget: Budget) -> CheckResult:
     return CheckResult(
         "symbolic",
         "holds" if ok else "fails",
-        f"sympy: {checks}; library constants max rel err {max(lib.values()):.1e} "
-        f"(c+ + c- = {float(seed_sum):.6f})",
+        f"sympy-derived coefficients (variance, range, bias) = ({c_var}, {c_rng}, {c_bias}); "
+        f"match the printed constants: {checks}; library constants max rel err "
+        f"{max(lib.values()):.1e} (c+ + c- = {float(seed_sum):.6f})",
         details={"sympy": checks, "library_rel_err": lib},
         proved=all(checks.values()),
     )

@@ -444,7 +444,9 @@ def _e57(budget: Budget) -> CheckResult:
     """Seed normalisation vs the true return range; library payoff map and exact means.
 
     Statistical part: the library's exact expected return is compared with an independent
-    Monte-Carlo mean (two-sided z, false alarm 1e-3, |z| <= 3.29).
+    Monte-Carlo mean (two-sided z, false alarm 1e-3, |z| <= 3.29); the smallest detectable
+    error of the library's value (95% power) is about 3.6 standard errors, i.e. about 0.1 in
+    raw return units at the standard budget (20000 episodes; the se is in the details).
     """
     from mis_theory.tasks.lqg import LQG
 
