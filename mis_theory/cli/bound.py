@@ -1,0 +1,277 @@
+"""``mis-theory bound``: evaluate the thesis' bounds, schedules and constants.
+
+``mis-theory bound NAME --param value ... [--json]`` evaluates one function of
+:mod:`mis_theory.bounds` (or the adaptive threshold of :mod:`mis_theory.estimators`);
+``mis-theory bound --list`` lists the names with their parameters.  The parameters are
+generated from the function signatures with :mod:`inspect`, so nothing is written twice:
+a parameter ``v_eps`` becomes ``--v-eps`` (``--v_eps`` also accepted), one without a
+default is required.  Values are numbers (``inf`` allowed; integers stay exact Python
+ints, ``5/2`` is a fraction) or comma-separated lists of numbers, which the functions
+broadcast over (``--T 10,100,1000``).
+
+``--json`` prints one object ``{"bound": NAME, "params": {...}, "value": ...}``.  A missing
+or invalid parameter exits with status 2 and a message naming it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import math
+import re
+import sys
+from collections.abc import Callable
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from mis_theory import bounds as _b
+from mis_theory import estimators as _e
+from mis_theory.cli.common import CLIError, emit_json
+
+__all__ = ["BOUNDS", "register", "run", "parse_value"]
+
+#: CLI name -> function.  Order is the order of ``--list``.
+BOUNDS: dict[str, Callable[..., Any]] = {
+    "regret-discrete": _b.regret_bound_discrete,
+    "regret-compact": _b.regret_bound_compact,
+    "regret-discretized": _b.regret_bound_discretized,
+    "regret-data-dependent": _b.data_dependent_regret_bound,
+    "c-regret": _b.c_regret,
+    "deviation-upper": _b.deviation_upper,
+    "deviation-lower": _b.deviation_lower,
+    "beta": _b.beta_t,
+    "bonus": _b.exploration_bonus,
+    "threshold": _e.adaptive_threshold,
+    "delta-discrete": _b.delta_discrete,
+    "delta-compact": _b.delta_compact,
+    "delta-discretized": _b.delta_discretized,
+    "log-inv-delta-discrete": _b.log_inv_delta_discrete,
+    "log-inv-delta-compact": _b.log_inv_delta_compact,
+    "log-inv-delta-discretized": _b.log_inv_delta_discretized,
+    "tau": _b.tau_schedule,
+    "bias": _b.truncated_bh_bias_bound,
+    "variance": _b.truncated_bh_variance_bound,
+    "is-variance": _b.is_variance_bound,
+    "bh-variance": _b.bh_variance_bound,
+    "lipschitz-policy": _b.lipschitz_gaussian_policy,
+    "lipschitz-hyperpolicy": _b.lipschitz_gaussian_hyperpolicy,
+    "lipschitz-bounded": _b.lipschitz_gaussian_hyperpolicy_bounded,
+    "score-abs-mean": _b.gaussian_score_abs_mean,
+    "max-std-ratio": _b.max_std_ratio,
+    "std-box": _b.hyperpolicy_std_box,
+    "renyi-fixed-std": _b.renyi_bound_fixed_std,
+}
+
+_INT_RE = re.compile(r"^[+-]?\d+$")
+_FRAC_RE = re.compile(r"^[+-]?\d+/\d+$")
+
+
+def _parse_scalar(text: str) -> int | float | Fraction:
+    t = text.strip()
+    if _INT_RE.match(t):
+        return int(t)
+    if _FRAC_RE.match(t):
+        num, den = t.split("/")
+        if int(den) == 0:
+            raise ValueError("zero denominator")
+        return Fraction(int(num), int(den))
+    v = float(t)  # accepts 1e-3, inf, -inf; rejects junk
+    if math.isnan(v):
+        raise ValueError("NaN is not a valid parameter value")
+    return v
+
+
+def parse_value(text: str) -> Any:
+    """Parse a parameter value: a number (int, float, ``inf``, ``a/b``) or a comma list."""
+    try:
+        if "," in text:
+            items = [_parse_scalar(p) for p in text.split(",") if p.strip()]
+            if not items:
+                raise ValueError("empty list")
+            if any(isinstance(x, Fraction) for x in items):
+                return items  # keep exact fractions; functions take them one by one
+            if all(isinstance(x, int) for x in items) and max(abs(x) for x in items) >= 2**63:
+                return items  # huge ints: a Python list keeps them exact
+            return np.asarray(items)
+        return _parse_scalar(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(
+            f"expected a number (e.g. 0.1, 10, inf, 5/2) or a comma-separated list, got {text!r}"
+        ) from exc
+
+
+def _flag(name: str) -> list[str]:
+    dashed = "--" + name.replace("_", "-")
+    return [dashed] if dashed == "--" + name else [dashed, "--" + name]
+
+
+def _param_help(func: Callable[..., Any]) -> dict[str, str]:
+    """First description line of each numpydoc parameter (best effort)."""
+    doc = inspect.getdoc(func) or ""
+    out: dict[str, str] = {}
+    lines = doc.splitlines()
+    for i, line in enumerate(lines):
+        m = re.match(r"^([A-Za-z_][\w, ]*) : (.*)$", line)
+        if not m:
+            continue
+        desc = (
+            lines[i + 1].strip()
+            if i + 1 < len(lines) and lines[i + 1].startswith("    ")
+            else m.group(2)
+        )
+        for name in (n.strip() for n in m.group(1).split(",")):
+            out.setdefault(name, desc)
+    return out
+
+
+def _summary(func: Callable[..., Any]) -> str:
+    doc = inspect.getdoc(func) or ""
+    para = doc.split("\n\n", 1)[0]
+    return " ".join(para.split())
+
+
+def _parameters(func: Callable[..., Any]) -> list[inspect.Parameter]:
+    return [
+        p
+        for p in inspect.signature(func).parameters.values()
+        if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
+    ]
+
+
+def _signature_text(func: Callable[..., Any]) -> str:
+    parts = []
+    for p in _parameters(func):
+        flag = _flag(p.name)[0]
+        if p.default is inspect.Parameter.empty:
+            parts.append(f"{flag} X")
+        elif isinstance(p.default, bool):
+            parts.append(f"[{flag}]")
+        else:
+            parts.append(f"[{flag} {p.default}]")
+    return " ".join(parts)
+
+
+def register(subparsers: Any) -> None:
+    """Add ``bound`` (with one sub-command per entry of :data:`BOUNDS`)."""
+    parser = subparsers.add_parser(
+        "bound",
+        help="evaluate a bound, schedule or constant of the thesis",
+        description=__doc__.split("\n\n")[1] if __doc__ else None,
+    )
+    parser.add_argument("--list", action="store_true", help="list the bounds and their parameters")
+    parser.add_argument(
+        "--json", dest="json_list", action="store_true", help="with --list: one JSON object"
+    )
+    names = parser.add_subparsers(dest="bound_name", metavar="NAME")
+    for name, func in BOUNDS.items():
+        helps = _param_help(func)
+        sub = names.add_parser(name, help=_summary(func)[:100], description=_summary(func))
+        for p in _parameters(func):
+            flags = _flag(p.name)
+            doc = helps.get(p.name, "")
+            if isinstance(p.default, bool):
+                sub.add_argument(*flags, dest=p.name, action="store_true", help=doc)
+            elif isinstance(p.default, str):
+                sub.add_argument(
+                    *flags, dest=p.name, default=p.default, help=f"{doc} (default {p.default})"
+                )
+            elif p.default is inspect.Parameter.empty:
+                sub.add_argument(
+                    *flags, dest=p.name, type=parse_value, required=True, metavar="X", help=doc
+                )
+            else:
+                sub.add_argument(
+                    *flags,
+                    dest=p.name,
+                    type=parse_value,
+                    default=p.default,
+                    metavar="X",
+                    help=f"{doc} (default {p.default})",
+                )
+        sub.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(func=run)
+
+
+def _listing() -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for name, func in BOUNDS.items():
+        params = []
+        for p in _parameters(func):
+            entry: dict[str, Any] = {"name": p.name, "flag": _flag(p.name)[0]}
+            if p.default is inspect.Parameter.empty:
+                entry["required"] = True
+            else:
+                entry["required"] = False
+                entry["default"] = p.default
+            params.append(entry)
+        out[name] = {
+            "function": f"{func.__module__}.{func.__name__}",
+            "summary": _summary(func),
+            "params": params,
+        }
+    return out
+
+
+def _plain(value: Any) -> Any:
+    """Fractions -> str, tuples -> lists, numpy -> python (for JSON and printing)."""
+    if isinstance(value, Fraction):
+        return str(value)
+    if isinstance(value, tuple | list):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return [_plain(v) for v in value.tolist()] if value.ndim else _plain(value.item())
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _flag_of_message(message: str, func: Callable[..., Any]) -> str:
+    for p in _parameters(func):
+        if message.startswith(p.name + " ") or message.startswith(p.name + ":"):
+            return f"{_flag(p.name)[0]}: {message}"
+    return message
+
+
+def run(args: argparse.Namespace) -> int:
+    """Evaluate the requested bound; returns the exit status."""
+    name = getattr(args, "bound_name", None)
+    if getattr(args, "list", False) and name is None:
+        listing = _listing()
+        if args.json_list:
+            emit_json({"bounds": _plain_dict(listing)})
+        else:
+            for bname, info in listing.items():
+                print(f"{bname:28s} {_signature_text(BOUNDS[bname])}")
+                print(f"{'':28s} {info['summary'][:90]}")
+        return 0
+    if name is None:
+        raise CLIError("give a bound NAME (see `mis-theory bound --list`)", "bound")
+    func = BOUNDS[name]
+    kwargs = {p.name: getattr(args, p.name) for p in _parameters(func)}
+    try:
+        value = func(**kwargs)
+    except (ValueError, TypeError) as exc:
+        raise CLIError(_flag_of_message(str(exc), func), f"bound {name}") from None
+    params = {k: _plain(v) for k, v in kwargs.items()}
+    if args.json:
+        emit_json({"bound": name, "params": params, "value": _plain(value)})
+    else:
+        shown = " ".join(f"{_flag(k)[0]} {v}" for k, v in params.items())
+        print(f"{name} {shown}", file=sys.stdout)
+        print(f"  = {_plain(value)}")
+    return 0
+
+
+def _plain_dict(d: dict[str, Any]) -> dict[str, Any]:
+    return {
+        k: (
+            _plain_dict(v)
+            if isinstance(v, dict)
+            else [_plain_dict(x) if isinstance(x, dict) else _plain(x) for x in v]
+            if isinstance(v, list)
+            else _plain(v)
+        )
+        for k, v in d.items()
+    }
