@@ -139,7 +139,13 @@ def write_json(report: RunReport, path: str | Path) -> Path:
 
 
 def _md_escape(text: Any) -> str:
+    """One line, safe inside a Markdown table cell (pipes escaped)."""
     return " ".join(str(text).split()).replace("|", "\\|")
+
+
+def _md_line(text: Any) -> str:
+    """One line of running text (no escaping needed outside tables)."""
+    return " ".join(str(text).split())
 
 
 def to_markdown(report: RunReport) -> str:
@@ -165,18 +171,18 @@ def to_markdown(report: RunReport) -> str:
         o = by_id[e["id"]]
         out.append(f"### `{e['id']}` — {e['seed_ref']}")
         out.append("")
-        out.append(f"- **Statement:** {_md_escape(o.claim.statement)}")
-        out.append(f"- **Seed says:** {_md_escape(e['seed_says'])}")
-        out.append(f"- **Correct:** {_md_escape(e['correct'])}")
+        out.append(f"- **Statement:** {_md_line(o.claim.statement)}")
+        out.append(f"- **Seed says:** {_md_line(e['seed_says'])}")
+        out.append(f"- **Correct:** {_md_line(e['correct'])}")
         for r in o.results:
-            out.append(f"- *{r.method}* ({r.verdict}): {_md_escape(r.evidence)}")
+            out.append(f"- *{r.method}* ({r.verdict}): {_md_line(r.evidence)}")
         out.append("")
     if s["fails"] or s["inconclusive"]:
         out.append("## Failures and inconclusive checks")
         out.append("")
         for cid in s["fails"] + s["inconclusive"]:
             o = by_id[cid]
-            out.append(f"- `{cid}` ({o.claim.seed_ref}) **{o.verdict}**: {_md_escape(o.evidence)}")
+            out.append(f"- `{cid}` ({o.claim.seed_ref}) **{o.verdict}**: {_md_line(o.evidence)}")
         out.append("")
     out.append("## All claims")
     out.append("")
@@ -197,9 +203,9 @@ def to_markdown(report: RunReport) -> str:
     for o in report.outcomes:
         c = o.claim
         out.append(
-            f"- `{c.id}` ({_md_escape(c.seed_ref)}): {_md_escape(c.statement)}"
-            + (f" Formula: `{_md_escape(c.formula)}`." if c.formula else "")
-            + (f" Hypotheses: {_md_escape('; '.join(c.hypotheses))}." if c.hypotheses else "")
+            f"- `{c.id}` ({_md_line(c.seed_ref)}): {_md_line(c.statement)}"
+            + (f" Formula: `{_md_line(c.formula)}`." if c.formula else "")
+            + (f" Hypotheses: {_md_line('; '.join(c.hypotheses))}." if c.hypotheses else "")
         )
     out.append("")
     return "\n".join(out)
