@@ -29,6 +29,12 @@ Differences with the seed's pseudo-code (Algorithm 3.2):
   we do so (vectorised, level by level), and offer ``update="path"`` for the seed's
   cheaper variant.
 
+The seed closes Sec. 3.1.4 with "the regret ... is bounded by
+:math:`\tilde O(\sqrt T) = O(\log\sqrt T)`" (erratum ``sec-3.1.4-hoo-regret``): the
+identity is false (:math:`T = 100`: :math:`\sqrt T = 10`, :math:`\log\sqrt T = 2.3`), and
+Bubeck et al.'s bound is :math:`\tilde O(T^{(d'+1)/(d'+2)})` with :math:`d'` the
+near-optimality dimension, :math:`\tilde O(\sqrt T)` only when :math:`d' = 0`.
+
 For policy search the arm :math:`x` is the mean of the Gaussian hyperpolicy
 :math:`\mathcal N(x, \operatorname{diag}\sigma^2)` (the same box as OPTIMIST2); rewards must lie in
 ``[0, 1]``.  The agent follows the token extension of the agent contract described in

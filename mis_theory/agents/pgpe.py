@@ -24,7 +24,14 @@ Baselines (seed eqs. (2.31)-(2.32), for PGPE with :math:`g_i = \nabla_\xi\log\nu
   :math:`b^* = \sum_i \|g_i\|^2 R_i / \sum_i \|g_i\|^2` (minimises the trace of the
   covariance of the gradient estimate);
 * ``"componentwise"`` -- :math:`b_j = \sum_i g_{ij}^2 R_i / \sum_i g_{ij}^2`, one per
-  gradient component (Peters & Schaal, 2008);
+  gradient component (Peters & Schaal, 2008).  The seed's eq. (2.31) and Algorithm 2.3,
+  line 6, print the squared *full* score :math:`(\sum_h\nabla_\theta\log\pi)^2` on the
+  right-hand side, with no index ``j``, which makes every :math:`b_j` equal to the scalar
+  baseline (erratum ``eq-2.31-componentwise-baseline``); the per-component minimiser needs
+  the ``j``-th component.  Example: :math:`\theta\sim N(0, \operatorname{diag}(0.1^2, 1))`,
+  payoff :math:`1 - \|\theta - (0.6, -0.3)\|^2/8`, 2e5 draws: the printed formula gives
+  :math:`b_1 = b_2 = 0.814`, the per-component optimum :math:`b_2 = 0.566`, and the
+  variance of the second gradient component is 0.168 instead of 0.107;
 * ``"mean"`` -- the batch mean of the returns (Sehnke et al.'s moving-average variant
   without the averaging); ``"none"`` -- :math:`b = 0`.
 

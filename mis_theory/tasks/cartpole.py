@@ -54,6 +54,10 @@ Reward and termination, seed eq. (5.10) / rllab
     (``terminate=True``).  The seed's (5.10) does not say whether the episode ends; without
     termination the cart would keep collecting -100 off the track, which rllab never does.
 
+    The seed says the reward is "non-positive except when it manages to achieve an upward
+    position"; :math:`\cos\phi > 0` on the whole upper half (:math:`|\phi| < \pi/2`), not
+    only upright (wording, erratum ``sec-5.4-reward-sign``).
+
 Start state (seed Sec. 5.4): :math:`u \sim U[-1,1]`, :math:`\dot u \sim U[-2,2]`,
 :math:`\phi \sim U[\pi-1,\pi+1]`, :math:`\dot\phi \sim U[-3,3]`; :math:`H = 500`,
 :math:`\gamma = 0.99` (Table 5.4).
