@@ -278,3 +278,47 @@ def _u2_lqg(budget: Budget) -> CheckResult:
         f"<= {worst_fd_err:.1e})",
         details={"max_ratio": worst, "max_ratio_bounded": worst_b},
     )
+
+
+_ID_DIAG = "lemma-4.4.1-hyperpolicy-covariance-notation"
+_META_DIAG = dict(
+    seed_ref="proof of Lemma 4.4.1, after (A.33): 'nu_xi(theta) = N(xi, diag(sigma))'",
+    statement=(
+        "A Gaussian hyperpolicy N(xi, diag(sigma)) satisfies (4.13) with u_2 = 2/(sqrt(2 pi) sigma)."
+    ),
+    formula="E|d/dxi log N(theta; xi, diag(sigma))| = 2/(sqrt(2 pi) sigma)?",
+    expected="erratum",
+)
+
+
+@claim(_ID_DIAG, **_META_DIAG)
+def _diag(budget: Budget) -> CheckResult:
+    """Score mean by quadrature when the covariance is read literally as diag(sigma)."""
+    from scipy import integrate
+
+    worst_lit, worst_std = 0.0, 0.0
+    for s in (0.05, 0.25, 4.0):
+        u2 = 2 / (_SQ2PI * s)
+
+        def score_abs(var):
+            def f(th, v=var):
+                return abs(th) / v * math.exp(-0.5 * th * th / v) / math.sqrt(2 * math.pi * v)
+
+            return 2 * integrate.quad(f, 0, np.inf, epsabs=0, epsrel=1e-12)[0]
+
+        worst_lit = max(worst_lit, abs(score_abs(s) / u2 - 1))  # covariance diag(sigma)
+        worst_std = max(worst_std, abs(score_abs(s * s) / u2 - 1))  # covariance diag(sigma^2)
+    seed_wrong = worst_lit > 1e-3
+    correct_ok = worst_std < 1e-9
+    verdict = "erratum" if seed_wrong and correct_ok else ("holds" if correct_ok else "fails")
+    return CheckResult(
+        "numeric",
+        verdict,
+        f"quadrature, sigma in (0.05, 0.25, 4): with covariance diag(sigma) the mean |score| "
+        f"differs from 2/(sqrt(2pi) sigma) by up to {100 * worst_lit:.0f}%; with covariance "
+        f"diag(sigma^2) it matches to {worst_std:.1e}",
+        details={"max_rel_err_literal": worst_lit, "max_rel_err_std": worst_std},
+        seed_says="nu_xi = N(xi, diag(sigma)) with u_2 = 2/(sqrt(2 pi) sigma)",
+        correct="nu_xi = N(xi, diag(sigma^2)) (sigma the standard deviations); with covariance "
+        "diag(sigma), u_2 = 2/sqrt(2 pi sigma)",
+    )
