@@ -491,3 +491,99 @@ def test_input_validation(task: LQG) -> None:
     free = LQG(1.0, 1.0, 0.9, 0.9, state_bound=np.inf, action_bound=np.inf)
     with pytest.raises(ValueError, match="unclipped"):
         free.payoff(-1.0)
+
+
+# ------------------------------------------------------------------------------ generic 1-D
+GENERIC = [
+    # (A, B, q, r, gamma, H, noise, S, U, s0_low, s0_high, theta)
+    (0.9, 0.5, 1.0, 0.2, 0.95, 12, 0.3, 3.0, 1.0, -1.0, 2.5, 0.8),
+    (1.1, -0.7, 0.5, 1.5, 1.0, 7, 0.05, 2.0, 5.0, -2.0, 0.5, 1.2),
+    (-0.8, 1.0, 0.3, 0.3, 0.9, 1, 0.2, 1.0, 0.5, -1.0, 1.0, -3.0),
+]
+
+
+def test_generic_1d_density_method_vs_monte_carlo() -> None:
+    """Asymmetric start boxes, S != U, a != 1, negative b, gamma = 1, H = 1: exact J inside the
+    joint 99.9% MC interval (Bonferroni over 3 tasks, z = 3.59; false alarm <= 1e-3), and the
+    discretisation converged (a 4x finer rule agrees to 1e-11 in payoff units)."""
+    z = _z_bonferroni(1e-3, len(GENERIC))
+    rng = np.random.default_rng(12)
+    n = 400_000
+    for a, b, q, r, g, h, sig, s_b, u_b, lo, hi, theta in GENERIC:
+        task = LQG(
+            a,
+            b,
+            q,
+            r,
+            gamma=g,
+            horizon=h,
+            noise_std=sig,
+            state_bound=s_b,
+            action_bound=u_b,
+            s0_low=lo,
+            s0_high=hi,
+        )
+        exact = task.expected_return(theta)
+        fine = expected_return_1d(theta, task._scalar_params(), kappa=1.0, order=12)
+        assert abs(exact - fine) < 1e-11 * task.cost_max  # documented accuracy, payoff units
+        raw = task.simulate(np.full(n, theta), rng)
+        se = raw.std(ddof=1) / math.sqrt(n)
+        assert abs(raw.mean() - exact) <= z * se, (a, b, exact, raw.mean(), se)
+        assert np.all(task.payoff(raw) >= 0) and np.all(task.payoff(raw) <= 1)
+
+
+def test_generic_1d_arm_mean_vs_direct_quadrature() -> None:
+    a, b, q, r, g, h, sig, s_b, u_b, lo, hi, _ = GENERIC[0]
+    task = LQG(
+        a,
+        b,
+        q,
+        r,
+        gamma=g,
+        horizon=h,
+        noise_std=sig,
+        state_bound=s_b,
+        action_bound=u_b,
+        s0_low=lo,
+        s0_high=hi,
+    )
+    # kinks at |theta| = U / {3, 1, 2.5}; steep points at |a + b theta| = 1 and at the
+    # start-box ends mapped onto +-S
+    assert task.theta_kinks() == pytest.approx(sorted([-1 / 3, 1 / 3, -1.0, 1.0, -0.4, 0.4]))
+    mu, sigma = 0.2, 0.4
+    p = task._scalar_params()
+    lo_t, hi_t = mu - 9 * sigma, mu + 9 * sigma
+    pts = [x for x in task.theta_breakpoints() if lo_t < x < hi_t]
+
+    def integrand(t: float) -> float:
+        return (
+            expected_return_1d(t, p)
+            * math.exp(-0.5 * ((t - mu) / sigma) ** 2)
+            / (sigma * math.sqrt(2 * math.pi))
+        )
+
+    ref, _ = scipy.integrate.quad(integrand, lo_t, hi_t, points=pts, epsabs=1e-8, limit=200)
+    got = task.arm_means([mu], [sigma])
+    assert abs(got.raw_return[0] - ref) / task.cost_max < 1e-7
+
+
+def test_cost_max_vertex_enumeration_vs_grid() -> None:
+    """max of a convex quadratic over a box = max over its vertices; compare with a dense grid."""
+    q = np.array([[2.0, -0.7], [-0.7, 0.5]])
+    task = LQG(
+        np.eye(2),
+        np.eye(2),
+        q,
+        np.diag([0.1, 0.2]),
+        horizon=3,
+        gamma=0.5,
+        state_bound=[1.0, 3.0],
+        action_bound=[2.0, 1.0],
+        s0_low=-1.0,
+        s0_high=1.0,
+    )
+    g1, g2 = np.meshgrid(np.linspace(-1, 1, 201), np.linspace(-3, 3, 201))
+    pts = np.stack([g1.ravel(), g2.ravel()], axis=1)
+    smax = np.max(np.einsum("ki,ij,kj->k", pts, q, pts))
+    amax = 0.1 * 4 + 0.2 * 1
+    assert task.cost_max == pytest.approx((smax + amax) * (1 + 0.5 + 0.25), rel=1e-12)
