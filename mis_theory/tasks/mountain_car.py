@@ -20,11 +20,12 @@ Remark 5.3.1).
 
 Reward scale ``c``
     The seed describes the reward as "100 for reaching the target ... minus the squared sum
-    of actions" (``c = 1``), gymnasium charges ``c = 0.1``.  We default to ``c = 0.1``:
-    the seed ran gym's environment, and the returns it reports (PGPE about 88 after 5000
-    episodes) are only reachable with ``c = 0.1`` -- a successful episode needs on the
-    order of 100 steps of nearly full throttle, costing ``~100 c``, so with ``c = 1`` the
-    best return is close to 0.  ``action_cost=1.0`` gives the literal reading.
+    of actions" (``c = 1``), gymnasium charges ``c = 0.1``.  We default to ``c = 0.1``
+    (erratum ``sec-5.3-action-cost``): the seed ran gym's environment, and the returns it
+    reports (PGPE 88.0 after 5000 episodes) are out of reach with ``c = 1``: over a
+    21 x 21 grid of means in the box, with gains drawn from the seed's hyperpolicy, the best
+    average return is about 67 with ``c = 1`` and about 97 with ``c = 0.1``
+    (``tests/tasks/test_mountain_car.py``).  ``action_cost=1.0`` gives the literal reading.
 
 Policy
     ``a = clip(theta^T s, -1, 1)`` with ``theta = (theta_position, theta_velocity)`` and
