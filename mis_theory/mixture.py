@@ -417,12 +417,15 @@ def mixture_harmonic_bound(
     a = check_alpha(alpha)
     h = np.array([harmonic_mean_bound(pl, phi_mix, a).D for pl in psi_mix.components])
     z = psi_mix.weights
-    if a == 1.0:
-        return float(np.sum(z * h))
     pos = z > 0
-    if np.any(np.isinf(h[pos])):
-        return math.inf if a > 1 else float(special.logsumexp((a - 1) * h[pos], b=z[pos]) / (a - 1))
-    return float(special.logsumexp((a - 1.0) * h[pos], b=z[pos]) / (a - 1.0))
+    if a == 1.0:
+        return float(np.sum(z[pos] * h[pos]))
+    if a > 1.0 and np.any(np.isinf(h[pos])):
+        return math.inf
+    fin = pos & np.isfinite(h)  # for alpha < 1 an infinite h_l contributes h_l^(alpha-1) = 0
+    if not np.any(fin):
+        return math.inf
+    return float(special.logsumexp((a - 1.0) * h[fin], b=z[fin]) / (a - 1.0))
 
 
 # ----------------------------------------------------------------------------- variational bound
@@ -674,19 +677,19 @@ def variational_bound(
     prod = np.exp(_log_normalise(start, log_zeta, axis=1))
     phi_val, status = _cvx_solve(D, a, zeta, beta)
     solver_D = math.nan
+    solver_point = None
     if phi_val is None:
         ph = prod
     else:
         ph = np.where(finite, np.clip(phi_val, 0.0, None), 0.0)
         rows = ph.sum(axis=1, keepdims=True)
-        ph = np.where(
-            rows > 0, ph / np.where(rows > 0, rows, 1.0), prod / zeta[:, None].clip(1e-300)
-        )
-        ph = ph * zeta[:, None]
+        # project onto the row constraints (a degenerate all-zero row falls back on (A.71))
+        ph = np.where(rows > 0, ph / np.where(rows > 0, rows, 1.0) * zeta[:, None], prod)
         with np.errstate(divide="ignore"):
-            solver_D = _bound_value(
-                D, a, np.log(ph), _psi_given_phi(D, a, np.log(ph), log_beta, zeta)
-            )
+            lphi_s = np.log(ph)
+        lpsi_s = _psi_given_phi(D, a, lphi_s, log_beta, zeta)
+        solver_D = _bound_value(D, a, lphi_s, lpsi_s)
+        solver_point = (lphi_s, lpsi_s)
         # A 1e-9 admixture of the (A.71) start keeps every usable entry positive, so that the
         # exact block-coordinate polish cannot be trapped on a face of the simplex.
         ph = (1.0 - 1e-9) * ph + 1e-9 * prod
@@ -694,14 +697,9 @@ def variational_bound(
         log_phi0 = np.log(ph)
     log_phi, log_psi, sweeps = _polish(D, a, log_phi0, log_zeta, log_beta, zeta)
     value = _bound_value(D, a, log_phi, log_psi)
-    if not math.isnan(solver_D) and solver_D < value:  # keep the better feasible point
-        with np.errstate(divide="ignore"):
-            log_phi = np.log(np.where(finite, np.clip(phi_val, 0.0, None), 0.0))  # type: ignore[arg-type]
-        rows_ok = np.all(np.isfinite(special.logsumexp(log_phi, axis=1)))
-        if rows_ok:
-            log_phi = _log_normalise(log_phi, log_zeta, axis=1)
-            log_psi = _psi_given_phi(D, a, log_phi, log_beta, zeta)
-            value = _bound_value(D, a, log_phi, log_psi)
+    if solver_point is not None and solver_D < value:  # keep the better feasible point
+        log_phi, log_psi = solver_point
+        value = solver_D
     return VariationalBound(
         D=float(max(value, 0.0)) if np.isfinite(value) else math.inf,
         phi=np.exp(log_phi),
@@ -1415,7 +1413,15 @@ def ess_divergence_estimate(
     n = 10^5 (40 seeds) the median is still only 672 (5%-95%: 302-4123), because the ratio
     is dominated by rare huge weights (:math:`E_\Phi[w^4] = e^{3 D_4} = e^{54}`) and converges
     extremely slowly. For comparison :func:`renyi_monte_carlo` (z ~ P) at n = 1000 has median
-    5647 (5%-95%: 3422-16266) on the same pair. ``variance_finite`` flags :math:`E_\Phi w^4 < \infty`.
+    5647 (5%-95%: 3422-16266) on the same pair.
+
+    Erratum ``sec-5.5-ess-consistency`` (imprecision): the seed says the estimator "is
+    consistent with the true Rényi divergence only for close enough target and behavioural
+    policies". It is consistent (strong law of large numbers) whenever
+    :math:`d_2(P\|\Phi) < \infty`, however far apart; what fails for distant pairs is the
+    rate. Measured, :math:`P = \mathcal N(2, 1)`, :math:`\Phi = \mathcal N(0, 1)`,
+    :math:`d_2 = e^4 = 54.6`, median over 20 seeds: 17.5 (n = 10^3), 27.0 (10^4), 39.2 (10^5),
+    48.5 (10^6): it converges, from below, roughly like a power of log n. ``variance_finite`` flags :math:`E_\Phi w^4 < \infty`.
 
     Parameters
     ----------

@@ -212,9 +212,13 @@ def test_quadrature_extreme_scales():
         with _no_warnings():
             r = renyi_quadrature(p, q, alpha)
             h = harmonic_mean_bound(p, q, alpha)
+            v = variational_bound(p, q, alpha)
+            m = renyi_monte_carlo(p, q, alpha, 20_000, np.random.default_rng(7), confidence=0.999)
         ref = _mp_D(0.0, 1e-6, [0.5, 0.5], [0.0, 3.0], [1.0, 1e-6], alpha, 30)
         assert r.D == pytest.approx(float(ref), rel=1e-10)
         assert h.D >= r.D - 1e-10
+        assert v.D == pytest.approx(h.D, rel=1e-10)
+        assert m.variance_finite and m.ci[0] <= r.D <= m.ci[1]  # false alarm ~1e-3 (CLT)
     # the narrow component sits on the target: quadrature must not step over it
     p2 = Gaussian(0.0, 1.0)
     q2 = GaussianMixture([0.5, 0.5], [Gaussian(0.0, 1e-6), Gaussian(0.5, 1.0)])
