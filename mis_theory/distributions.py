@@ -307,8 +307,9 @@ class GaussianBatch:
     covs : array_like
         One of: (K, d, d) full covariances; (K, d) diagonal variances; (d, d) one shared
         matrix; (d,) shared diagonal variances; a scalar shared variance. When d = 1 a (K,)
-        vector holds one variance per member. A (K, K) array with K == d is read as one
-        shared matrix when symmetric and as per-member variance rows otherwise.
+        vector holds one variance per member. A 2-D array of shape (K, d) is always read as
+        per-member variances, so when K == d pass a shared full matrix as (1, d, d).
+        Full covariances that are all diagonal are stored as variances (fast path).
     """
 
     __slots__ = ("means", "is_diagonal", "_variances", "_chols", "_logdets", "_covs", "_shared")
@@ -329,13 +330,17 @@ class GaussianBatch:
             c = np.full(d, float(c))
         if d == 1 and c.ndim == 1 and c.shape == (K,) and K > 1:
             c = c[:, None]  # 1-D batch: one variance per member
-        if c.ndim == 3 or (
-            c.ndim == 2 and c.shape == (d, d) and not (d == K and d > 1 and _looks_diag_rows(c))
-        ):
-            if c.ndim == 2:
-                c = np.broadcast_to(c, (K, d, d))
+        if c.ndim == 2 and c.shape == (d, d) and K != d:
+            c = np.broadcast_to(c, (K, d, d))  # one shared full matrix
+        if c.ndim == 3 and c.shape == (1, d, d):
+            c = np.broadcast_to(c, (K, d, d))
+        if c.ndim == 3:
             if c.shape != (K, d, d):
                 raise ValueError(f"covs must have shape ({K}, {d}, {d}), got {c.shape}")
+            offdiag = c * (1.0 - np.eye(d))
+            if not np.any(offdiag):
+                c = np.diagonal(c, axis1=1, axis2=2)  # diagonal matrices: take the fast path
+        if c.ndim == 3:
             chols = np.empty_like(c)
             logdets = np.empty(K)
             sym = np.empty_like(c)
@@ -466,14 +471,3 @@ class GaussianBatch:
     def __repr__(self) -> str:
         kind = "diagonal" if self.is_diagonal else "full"
         return f"GaussianBatch(n={self.n}, dim={self.dim}, covariance={kind})"
-
-
-def _looks_diag_rows(c: NDArray[np.float64]) -> bool:
-    """Ambiguity guard: a (K, d) array with K == d is read as per-member variances.
-
-    A (d, d) array is taken as one shared covariance matrix only when it is symmetric with a
-    positive diagonal and is not a matrix of positive per-member variance rows that is
-    asymmetric; callers with K == d who mean a shared matrix get the matrix when it is
-    symmetric. This helper returns True when the array should be read as variance rows.
-    """
-    return not np.allclose(c, c.T)

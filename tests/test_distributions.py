@@ -147,3 +147,18 @@ def test_batch_one_dimensional_per_member_variances():
         batch.logpdf(np.array([0.3]))[:, 0],
         stats.norm([0.0, 1.0, 2.0], np.sqrt([0.5, 1.0, 2.0])).logpdf(0.3),
     )
+
+
+def test_batch_square_variances_are_per_member_and_diagonal_matrices_fast():
+    """(K, d) with K == d is per-member variances; a shared matrix then needs (1, d, d)."""
+    b = GaussianBatch(np.zeros((2, 2)), np.array([[2.0, 1.0], [1.0, 2.0]]))
+    assert b.is_diagonal
+    np.testing.assert_allclose(b.variances, [[2.0, 1.0], [1.0, 2.0]])
+    shared = GaussianBatch(np.zeros((2, 2)), np.array([[[2.0, 1.0], [1.0, 2.0]]]))
+    assert not shared.is_diagonal
+    np.testing.assert_allclose(shared.covariance(1), [[2.0, 1.0], [1.0, 2.0]])
+    one = GaussianBatch(np.zeros((1, 1)), np.array([[0.5]]))
+    assert one.is_diagonal and one.variances[0, 0] == 0.5
+    diag_full = GaussianBatch(np.zeros((3, 2)), np.stack([np.diag([1.0, 2.0])] * 3))
+    assert diag_full.is_diagonal
+    np.testing.assert_allclose(diag_full.variances, [[1.0, 2.0]] * 3)
