@@ -230,7 +230,11 @@ def truncated_bh_variance_bound(
         \mathrm{Var}[\check\mu_{BH}] \le \|f\|_\infty^2\, M^{1-\epsilon}\,
             \frac{d_{1+\epsilon}(P\|\Phi)^{\epsilon}}{N},
 
-    seed eq. (4.4); at :math:`\epsilon = 1` it is Lemma 2.5.1.
+    seed eq. (4.4); at :math:`\epsilon = 1` it is Lemma 2.5.1.  The seed justifies this by
+    "the truncation operation can only reduce the variance", which is false for a
+    non-constant :math:`f` (erratum ``lemma-4.1.1-eps1-remark``: with :math:`w f` constant
+    the untruncated variance is 0 and the truncated one is not); the *bound* still holds
+    because truncation reduces the second moment :math:`E[\min\{M,w\}^2 f^2]`.
     """
     f = _positive(f_inf, "f_inf")
     m = _positive(M, "M", finite=False)
@@ -293,6 +297,9 @@ def deviation_upper(
             \left(\frac{d_{1+\epsilon}(P\|\Phi)\log(1/\delta)}{N}\right)^{\frac{\epsilon}{1+\epsilon}},
 
     seed eq. (4.5) (Bernstein with the variance bound (4.4) and range :math:`M_N\|f\|_\infty`).
+    ``d_renyi`` may be any upper bound :math:`\bar d \ge d_{1+\epsilon}(P\|\Phi)` (e.g. the
+    harmonic-mean bound of Thm 5.1.1), provided the *same* :math:`\bar d` is used in the
+    threshold :math:`M_N`: every step of the proof is monotone in :math:`d`.
     """
     return _deviation(C_DEV_UPPER, f_inf, d_renyi, n, delta, eps)
 
@@ -500,8 +507,9 @@ def tau_schedule(t: Any, kappa: int | float | Fraction) -> Any:
     Seed Theorem 4.4.3.  Computed with integer arithmetic: for
     :math:`\kappa = p/q` in lowest terms, :math:`\tau_t` is the least integer :math:`r` with
     :math:`r^p \ge t^q` (integer Newton root, then one exact check).  Floating point is
-    wrong on perfect powers: ``math.ceil(8 ** (1/3))`` is 3 (``8 ** (1/3)`` is
-    ``2.0000000000000004``), the exact value is 2.
+    wrong on perfect powers: ``3125 ** (1/5)`` is ``5.000000000000001``, so
+    ``math.ceil`` gives 6 instead of 5; so do 1995 of the 1999 fifth powers ``r**5``,
+    ``r < 2000`` (with CPython 3.11 / IEEE doubles; ``8 ** (1/3)`` happens to be exact).
 
     Parameters
     ----------
@@ -872,7 +880,7 @@ def max_std_ratio(alpha: ArrayLike) -> Any:
     ``inf`` for :math:`\alpha \le 1` (always finite).  Seed Section 5.1.2 says
     :math:`\sigma_P` "must not be larger than twice" :math:`\sigma_Q` at :math:`\epsilon=1`;
     the correct ratio at :math:`\alpha = 2` is :math:`\sqrt2` (at ratio 2,
-    :math:`d_2 = \infty`): erratum ``sec-5.1.2-std-ratio``.
+    :math:`d_2 = \infty`): erratum ``sec-5.1.2-std-condition``.
     """
     a = _alpha(alpha)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -906,7 +914,7 @@ def hyperpolicy_std_box(sigma0: float, alpha: float, margin: float = 0.05) -> tu
     :func:`max_std_ratio`, :math:`\Sigma_\alpha \ge \sigma_Q^2(\alpha - (\alpha-1)c^2) > 0`
     and, with means in a compact set, :math:`d_\alpha` is uniformly bounded
     (Assumption 4.4.1).  The seed's box :math:`[\sigma_0, 2\sigma_0]` violates it at
-    :math:`\alpha = 2` (erratum ``sec-5.1.2-std-ratio``).
+    :math:`\alpha = 2` (erratum ``sec-5.1.2-std-condition``).
 
     Parameters
     ----------

@@ -470,7 +470,7 @@ def truncated_balance_heuristic(
 
     seed eq. (4.2).  The threshold is compared with :math:`p/\Phi` where :math:`\Phi` is
     the *normalised* mixture, and the sum carries the :math:`1/N` (compare erratum
-    ``eq-4.8-optimist-estimator``, where the seed's (4.8) drops it).
+    ``eq-4.8-estimator``, where the seed's (4.8) drops it).
 
     Parameters
     ----------
@@ -546,7 +546,10 @@ def adaptive_threshold(n: ArrayLike, d_renyi: ArrayLike, eps: ArrayLike, delta: 
               \right)^{\frac{1}{1+\epsilon}}.
 
     With this threshold the truncated balance heuristic concentrates exponentially
-    (seed eqs. (4.5)-(4.6)).  Computed via :func:`log_adaptive_threshold`.
+    (seed eqs. (4.5)-(4.6)).  Computed via :func:`log_adaptive_threshold`.  In practice
+    :math:`d_{1+\epsilon}(P\|\Phi)` is replaced by an upper bound (Thm 5.1.1); the
+    deviation bounds (4.5)-(4.6) still hold with that bound used both here and in the radius
+    (see :func:`mis_theory.bounds.deviation_upper`).
 
     Parameters
     ----------

@@ -802,3 +802,40 @@ def test_scalar_in_float_out():
     assert isinstance(B.delta_discrete(3, 2, 0.1), float)
     assert isinstance(B.regret_bound_discrete(3, 2, 0.1, 1.0, 2.0, 1.0), float)
     assert isinstance(B.exploration_bonus(2.0, 3, 1.0, 1.0), float)
+
+
+def test_deviation_bounds_hold_with_an_upper_bound_of_the_divergence():
+    """OPTIMIST uses d_bar >= d (Thm 5.1.1) in M and in the radius: with M = M_N(d_bar),
+    Bernstein's terms computed with the true d are <= the radii computed with d_bar."""
+    for n, d, eps, delta in [(10, 1.3, 1.0, 0.1), (500, 7.0, 0.3, 0.01), (3, 1.0, 0.6, 0.5)]:
+        L = math.log(1 / delta)
+        for d_bar in (d, 1.5 * d, 40 * d):
+            M = E.adaptive_threshold(n, d_bar, eps, delta)
+            var_true = M ** (1 - eps) * d**eps / n  # (4.4) with the true d
+            bern = math.sqrt(2 * var_true * L) + M * L / (3 * n)
+            assert bern <= B.deviation_upper(1.0, d_bar, n, delta, eps) * (1 + 1e-12)
+            bias_true = M ** (-eps) * d**eps  # (4.3) with the true d
+            assert bern + bias_true <= B.deviation_lower(1.0, d_bar, n, delta, eps) * (1 + 1e-12)
+
+
+def test_erratum_truncation_can_increase_variance():
+    """Seed remark after Lemma 4.1.1: "truncation can only reduce the variance" is false.
+
+    Q uniform on {a, b}, p = (0.9, 0.1): w = (1.8, 0.2); f = (1/9, 1) in [0, 1] makes w f
+    = 0.2 constant, so Var[IS] = 0 (N = 1), while with M = 1 the truncated terms are
+    (1/9, 0.2): variance ((0.2 - 1/9)/2)^2 = 0.00198 > 0.  The bound (4.4) = d_2 = 1.64 holds.
+    """
+    q = np.array([0.5, 0.5])
+    p = np.array([0.9, 0.1])
+    f = np.array([1 / 9, 1.0])
+    log_q, log_p = np.log(q), np.log(p)
+    vals_full = [E.importance_sampling(log_p[[i]], log_q[[i]], f[[i]]) for i in range(2)]
+    vals_tr = [
+        E.truncated_importance_sampling(log_p[[i]], log_q[[i]], f[[i]], 1.0) for i in range(2)
+    ]
+    var_full = float(q @ np.square(vals_full) - (q @ vals_full) ** 2)
+    var_tr = float(q @ np.square(vals_tr) - (q @ vals_tr) ** 2)
+    assert var_full == pytest.approx(0.0, abs=1e-15)
+    assert var_tr == pytest.approx(((0.2 - 1 / 9) / 2) ** 2, rel=1e-12)
+    d2 = float(np.sum(p**2 / q))
+    assert var_tr <= B.truncated_bh_variance_bound(1.0, 1.0, d2, 1.0, 1)
