@@ -587,3 +587,12 @@ def test_cost_max_vertex_enumeration_vs_grid() -> None:
     smax = np.max(np.einsum("ki,ij,kj->k", pts, q, pts))
     amax = 0.1 * 4 + 0.2 * 1
     assert task.cost_max == pytest.approx((smax + amax) * (1 + 0.5 + 0.25), rel=1e-12)
+
+
+def test_unclipped_overflow_is_minus_inf_not_nan() -> None:
+    """An unclipped unstable system overflows float64: the return is -inf (costs are >= 0),
+    never NaN and never a RuntimeWarning (pytest turns those into errors)."""
+    free = LQG(1.0, 1.0, 0.9, 0.9, state_bound=np.inf, action_bound=np.inf, horizon=200)
+    assert free.expected_return(1e10) == -np.inf
+    raw = free.simulate(np.array([1e10, -1.0]), np.random.default_rng(0))
+    assert raw[0] == -np.inf and np.isfinite(raw[1])
