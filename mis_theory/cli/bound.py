@@ -216,6 +216,8 @@ def _listing() -> dict[str, Any]:
 
 def _plain(value: Any) -> Any:
     """Fractions -> str, tuples -> lists, numpy -> python (for JSON and printing)."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
     if isinstance(value, Fraction):
         return str(value)
     if isinstance(value, tuple | list):
@@ -240,7 +242,7 @@ def run(args: argparse.Namespace) -> int:
     if getattr(args, "list", False) and name is None:
         listing = _listing()
         if args.json_list:
-            emit_json({"bounds": _plain_dict(listing)})
+            emit_json({"bounds": _plain(listing)})
         else:
             for bname, info in listing.items():
                 print(f"{bname:28s} {_signature_text(BOUNDS[bname])}")
@@ -262,16 +264,3 @@ def run(args: argparse.Namespace) -> int:
         print(f"{name} {shown}", file=sys.stdout)
         print(f"  = {_plain(value)}")
     return 0
-
-
-def _plain_dict(d: dict[str, Any]) -> dict[str, Any]:
-    return {
-        k: (
-            _plain_dict(v)
-            if isinstance(v, dict)
-            else [_plain_dict(x) if isinstance(x, dict) else _plain(x) for x in v]
-            if isinstance(v, list)
-            else _plain(v)
-        )
-        for k, v in d.items()
-    }
