@@ -18,8 +18,19 @@ from proofs_checks.symbolic import is_zero
 
 __all__: list[str] = []
 
-Z_1E3_ONE_SIDED = 3.090232306167813  # Phi^{-1}(1 - 1e-3)
-Z_1E3_TWO_SIDED = 3.2905267314919255  # Phi^{-1}(1 - 5e-4)
+FALSE_ALARM = 1e-3  # family-wise false-alarm probability of every statistical check
+
+
+def z_threshold(m: int, two_sided: bool, alpha: float = FALSE_ALARM) -> float:
+    """Bonferroni z threshold: m comparisons with family-wise false-alarm ``alpha``."""
+    from scipy.stats import norm
+
+    return float(norm.isf(alpha / m / (2 if two_sided else 1)))
+
+
+def detectable(z: float, power_z: float = 1.6448536269514722) -> float:
+    """Smallest shift (in standard errors) detected with 95% power at threshold ``z``."""
+    return z + power_z
 
 
 # --------------------------------------------------------------------------------------
@@ -94,11 +105,12 @@ def _etc_exact(budget: Budget) -> CheckResult:
 
 @claim(_ID_ETC, **_META_ETC)
 def _etc_statistical(budget: Budget) -> CheckResult:
-    """Simulated ETC (K = 2 against the exact formula, K = 3 against the bound).
+    """Simulated ETC (K = 2 against the exact formula, all instances against the bound).
 
-    False-alarm probability <= 1e-3 per comparison (|z| > 3.29 two-sided for the exact value,
-    z > 3.09 one-sided for the bound); with R runs the smallest detectable excess over the
-    bound (95% power) is about 4.7 standard errors of the mean regret (reported).
+    Six comparisons (2 two-sided vs the exact value, 4 one-sided vs the bound), Bonferroni
+    with family-wise false-alarm probability 1e-3 (|z| > 3.76 two-sided, z > 3.59
+    one-sided); the smallest detectable excess over the bound (95% power) is about 5.2
+    standard errors of the mean regret (the standard errors are in the details).
     """
     rng = budget.rng()
     R = budget.n(20_000, 2000)
@@ -132,14 +144,22 @@ def _etc_statistical(budget: Budget) -> CheckResult:
             worst_z_exact = max(worst_z_exact, abs(z_e))
             row["exact"] = ex
         rows.append(row)
-    ok = worst_z_exact <= Z_1E3_TWO_SIDED and worst_z_bound <= Z_1E3_ONE_SIDED
+    z2, z1 = z_threshold(6, True), z_threshold(6, False)
+    ok = worst_z_exact <= z2 and worst_z_bound <= z1
     return CheckResult(
         "statistical",
         "holds" if ok else "fails",
         f"{R} simulated runs per instance: K=2 mean regret vs exact formula max |z| = "
-        f"{worst_z_exact:.2f} (<= 3.29); all instances mean - bound: max z = {worst_z_bound:.1f} "
-        f"(<= 3.09; e.g. {rows[2]['mean']:.1f} vs bound {rows[2]['bound']:.1f})",
-        details={"rows": rows, "false_alarm": 1e-3},
+        f"{worst_z_exact:.2f} (<= {z2:.2f}); all instances mean - bound: max z = "
+        f"{worst_z_bound:.1f} (<= {z1:.2f}; e.g. {rows[2]['mean']:.1f} vs bound "
+        f"{rows[2]['bound']:.1f}); family-wise false alarm 1e-3",
+        details={
+            "rows": rows,
+            "false_alarm": FALSE_ALARM,
+            "z_two_sided": z2,
+            "z_one_sided": z1,
+            "detectable_se": detectable(z1),
+        },
     )
 
 
@@ -526,8 +546,9 @@ _META_UCBR = dict(
 def _ucb_regret(budget: Budget) -> CheckResult:
     """Simulated UCB1 pseudo-regret vs Auer et al.'s bound (one-sided z-test).
 
-    False-alarm probability 1e-3 (z > 3.09); smallest detectable excess over the bound (95%
-    power) ~ 4.7 standard errors of the mean, reported in details. The growth ratio
+    Three one-sided comparisons, Bonferroni with family-wise false-alarm 1e-3 (z > 3.40);
+    smallest detectable excess over the bound (95% power) ~ 5.0 standard errors of the mean
+    (in regret units in the details). The growth ratio
     regret(n)/regret(n/4) is reported (not tested: at these n small gaps are still in the
     pre-logarithmic regime).
     """
@@ -551,16 +572,17 @@ def _ucb_regret(budget: Budget) -> CheckResult:
                 "mean_regret": mean,
                 "se": se,
                 "bound": bound,
-                "detectable_excess": 4.73 * se,
+                "detectable_excess": detectable(z_threshold(3, False)) * se,
             }
         )
-    ok = worst_z <= Z_1E3_ONE_SIDED
+    zt = z_threshold(3, False)
+    ok = worst_z <= zt
     summary = ", ".join(f"{r['mean_regret']:.1f}/{r['bound']:.0f}" for r in rows)
     return CheckResult(
         "statistical",
         "holds" if ok else "fails",
         f"{R} runs x n={n}: mean regret / bound = "
         f"{summary}; max z = "
-        f"{worst_z:.1f} (<= 3.09); regret(n)/regret(n/4) <= {growth:.2f} (informative; 4 = linear)",
-        details={"rows": rows, "max_z": worst_z, "growth": growth, "false_alarm": 1e-3},
+        f"{worst_z:.1f} (<= {zt:.2f}, family-wise false alarm 1e-3); regret(n)/regret(n/4) <= {growth:.2f} (informative; 4 = linear)",
+        details={"rows": rows, "max_z": worst_z, "growth": growth, "false_alarm": FALSE_ALARM},
     )

@@ -444,9 +444,10 @@ def _e57(budget: Budget) -> CheckResult:
     """Seed normalisation vs the true return range; library payoff map and exact means.
 
     Statistical part: the library's exact expected return is compared with an independent
-    Monte-Carlo mean (two-sided z, false alarm 1e-3, |z| <= 3.29); the smallest detectable
-    error of the library's value (95% power) is about 3.6 standard errors, i.e. about 0.1 in
-    raw return units at the standard budget (20000 episodes; the se is in the details).
+    Monte-Carlo mean at three gains (two-sided z, Bonferroni, family-wise false alarm 1e-3:
+    |z| <= 3.59); the smallest detectable error of the library's value (95% power) is about
+    5.2 standard errors, i.e. about 0.2 in raw return units at the standard budget (20000
+    episodes; the standard errors are in the details).
     """
     from mis_theory.tasks.lqg import LQG
 
@@ -474,7 +475,10 @@ def _e57(budget: Budget) -> CheckResult:
     lib_ok = abs(task.return_min + c_max) < 1e-9 * c_max and np.allclose(
         pay, [0.0, 0.5, 1.0], atol=1e-12
     )
-    ok = lib_ok and worst_z <= 3.2905267314919255
+    from proofs_checks.claims_bandits import z_threshold
+
+    zt = z_threshold(3, True)
+    ok = lib_ok and worst_z <= zt
     verdict = "erratum" if seed_wrong and ok else ("holds" if ok and not seed_wrong else "fails")
     means_txt = ", ".join(f"{k}: {v['seed_r_t']:.2f}" for k, v in rows.items())
     return CheckResult(
@@ -484,7 +488,7 @@ def _e57(budget: Budget) -> CheckResult:
         f"{means_txt} (theta: r_t), all "
         f"in [-{c_max / r_max:.1f}, 0], not [0, 1]; library payoff(-C_max, -C_max/2, 0) = "
         f"{pay.round(12).tolist()}, return_min = -C_max = {-c_max:.2f}: {lib_ok}; exact vs MC "
-        f"max |z| = {worst_z:.2f}",
+        f"max |z| = {worst_z:.2f} (<= {zt:.2f})",
         details={"rows": {str(k): v for k, v in rows.items()}, "C_max": c_max, "R_max": r_max},
         seed_says="r_t = R(xi_t)/R_max with R_max = sum_h gamma^h * 1 is in [0, 1]",
         correct="returns lie in [-C_max, 0] with C_max = sum_h gamma^h (16 q + 16 r) = "
