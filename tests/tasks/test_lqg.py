@@ -16,6 +16,8 @@ import pytest
 import scipy.integrate
 import scipy.linalg
 import scipy.optimize
+from hypothesis import given
+from hypothesis import strategies as st
 from scipy.special import ndtri
 
 from mis_theory.tasks import LQG, ArmMeans, BestArm
@@ -596,3 +598,19 @@ def test_unclipped_overflow_is_minus_inf_not_nan() -> None:
     assert free.expected_return(1e10) == -np.inf
     raw = free.simulate(np.array([1e10, -1.0]), np.random.default_rng(0))
     assert raw[0] == -np.inf and np.isfinite(raw[1])
+
+
+@given(
+    theta=st.floats(-20.0, 20.0, allow_nan=False),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_property_scalar_path_equals_reference_and_payoff_in_unit_interval(
+    theta: float, seed: int
+) -> None:
+    task = LQG.seed_1d()
+    rng = np.random.default_rng(seed)
+    s0 = -4.0 + 8.0 * rng.random()
+    noise = rng.standard_normal(19)
+    got = task.sample_return(theta, np.random.default_rng(seed))
+    assert got == pytest.approx(_reference_episode(theta, s0, noise), rel=1e-12, abs=1e-12)
+    assert 0.0 <= task.payoff(got) <= 1.0
