@@ -474,3 +474,17 @@ def test_optimist2_beta_matches_agent_and_box_constants(small_lqg):
         )
         <= (c["log_v_eps"])
     )
+
+
+def test_realised_beta_infinite_divergence_is_inf_without_warnings():
+    """An arm with D = inf to every past behaviour gets beta = inf (never NaN, no warning);
+    by hand: t = 2, x_2 = 1, past (0, 1): d_hat = 2 / e^{-0} = 2, log(1/delta_2) = 2 log 2 +
+    log(pi^2 * 2 / 0.6)."""
+    from mis_theory.experiments.lqg import realised_beta
+
+    div = np.array([[0.0, np.inf], [np.inf, 0.0]])
+    beta, log_d, lid = realised_beta(np.array([0, 1, 1]), div, 2, 0.2, 1.0)
+    assert np.isposinf(beta[0]) and np.isposinf(log_d[0])
+    assert log_d[1] == pytest.approx(np.log(2.0))
+    assert lid[1] == pytest.approx(2 * np.log(2) + np.log(np.pi**2 * 2 / 0.6))
+    assert beta[1] == pytest.approx(np.sqrt(2.0 * lid[1] / 2.0))
