@@ -501,6 +501,33 @@ def _as_positive_int(v: Any) -> int:
     return iv
 
 
+def _tau_fast(t: Any, fr: Fraction) -> NDArray[np.int64] | None:
+    """Vectorized exact path for numeric arrays with ``1 <= t < 2**53``, else ``None``.
+
+    The float power ``t ** (1/kappa)`` is within a relative 1e-14 of the true root for
+    such ``t``; wherever it lies within ``1e-12 * value`` of an integer the result is
+    recomputed with exact integer arithmetic, elsewhere ``ceil`` of the float is exact.
+    """
+    arr = np.asarray(t)
+    if arr.dtype.kind not in "iuf" or arr.size == 0:
+        return None
+    tf = arr.astype(np.float64)
+    if not np.all(np.isfinite(tf)) or np.any(tf != np.floor(tf)) or np.any(tf < 1):
+        return None  # the exact path raises the informative error
+    if np.max(tf) >= 2.0**53:
+        return None
+    val = tf ** (fr.denominator / fr.numerator)
+    if np.max(val) >= 2.0**52:
+        return None
+    out = np.ceil(val).astype(np.int64)
+    near = np.abs(val - np.rint(val)) <= 1e-12 * val + 1e-12
+    flat_t = tf.reshape(-1)
+    flat_out = out.reshape(-1)
+    for i in np.flatnonzero(near.reshape(-1)):
+        flat_out[i] = _ceil_root(int(flat_t[i]), fr)
+    return flat_out.reshape(arr.shape)
+
+
 def tau_schedule(t: Any, kappa: int | float | Fraction) -> Any:
     r"""Discretization schedule :math:`\tau_t = \lceil t^{1/\kappa}\rceil`, exact.
 
@@ -533,6 +560,9 @@ def tau_schedule(t: Any, kappa: int | float | Fraction) -> Any:
             ),
             fr,
         )
+    fast = _tau_fast(t, fr)
+    if fast is not None:
+        return fast
     arr = np.asarray(t, dtype=object)
     out = np.empty(arr.shape, dtype=object)
     for idx, v in np.ndenumerate(arr):

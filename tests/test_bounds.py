@@ -839,3 +839,24 @@ def test_erratum_truncation_can_increase_variance():
     assert var_tr == pytest.approx(((0.2 - 1 / 9) / 2) ** 2, rel=1e-12)
     d2 = float(np.sum(p**2 / q))
     assert var_tr <= B.truncated_bh_variance_bound(1.0, 1.0, d2, 1.0, 1)
+
+
+def test_tau_vectorized_fast_path_agrees_with_exact_integers():
+    """Array inputs take a float path with exact integer fix-ups near integers; compare with
+    the scalar integer path on perfect powers +- 1 up to 2^53 and on random t."""
+    rng = np.random.default_rng(8)
+    for k in (2, 3, 5, Fraction(5, 2)):
+        fr = Fraction(k)
+        p, q = fr.numerator, fr.denominator
+        rmax = int((2**53 - 2) ** (q / p)) if q == 1 else 10**4
+        r = np.unique(np.concatenate([np.arange(1, 200), rng.integers(2, rmax, 300)]))
+        if q == 1:
+            pw = np.array([int(x) ** p for x in r], dtype=object)
+            t = np.array(
+                [v + dv for v in pw for dv in (-1, 0, 1) if 1 <= v + dv < 2**53], dtype=np.int64
+            )
+        else:
+            t = rng.integers(1, 2**40, 2000)
+        got = B.tau_schedule(t, k)
+        assert got.dtype == np.int64
+        assert all(int(g) == B.tau_schedule(int(x), k) for g, x in zip(got, t, strict=True))
