@@ -51,7 +51,7 @@ maps returns into :math:`[-28.8, 0]`, not :math:`[0, 1]` (erratum
               + \\max_{|a| \\le U} a^\\top R a\\Big),
 
 which lies in :math:`[0, 1]` for every episode (``payoff_bound = 1``); for the seed's task
-:math:`C_{max} = 28.8\\,(1 - 0.99^{20})/0.01 \\approx 524.37`.
+:math:`C_{max} = 28.8\\,(1 - 0.99^{20})/0.01 \\approx 524.428`.
 """
 
 from __future__ import annotations
@@ -821,7 +821,8 @@ class LQG:
 
         (seed Sec. 5.2: "the optimal control policy in steady state conditions is the linear
         controller :math:`a_h = K s_h`"). Returns ``K`` with shape (m, n); in 1-D the gain
-        :math:`\\theta^* = K_{00}` (about -0.6124 for Table 5.1). Requires ``R`` positive
+        :math:`\\theta^* = K_{00}` (-0.615251 for Table 5.1; the best constant gain of the clipped
+        finite-horizon task, by exact J, is -0.614833). Requires ``R`` positive
         definite.
         """
         g = math.sqrt(self.gamma)
