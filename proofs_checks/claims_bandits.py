@@ -268,17 +268,26 @@ def _t311_numeric(budget: Budget) -> CheckResult:
     )
 
 
-def _rademacher_failures(n: int, delta: float) -> tuple[float, float, float]:
-    """Exact P(upper fails), P(lower fails), P(either fails) for the mean of n Rademachers."""
+def _rademacher_failures(n: int, delta):
+    """Exact P(upper fails), P(lower fails), P(either fails) for the mean of n Rademachers.
+
+    ``delta`` may be an array (the probabilities are then arrays of the same shape).
+    """
     from scipy.stats import binom
 
-    w = math.sqrt(2 * math.log(1 / delta) / n)
+    dl = np.atleast_1d(np.asarray(delta, dtype=float))
+    w = np.sqrt(2 * np.log(1 / dl) / n)[:, None]
     k = np.arange(n + 1)
-    xbar = (2 * k - n) / n
-    pm = binom.pmf(k, n, 0.5)
-    up = float(pm[0.0 > xbar + w].sum())  # mu = 0 > xbar + w
-    lo = float(pm[0.0 < xbar - w].sum())
-    return up, lo, float(pm[(0.0 > xbar + w) | (0.0 < xbar - w)].sum())
+    xbar = ((2 * k - n) / n)[None, :]
+    pm = binom.pmf(k, n, 0.5)[None, :]
+    up_m = 0.0 > xbar + w  # mu = 0 > xbar + w: the upper bound fails
+    lo_m = 0.0 < xbar - w
+    up = np.sum(pm * up_m, axis=1)
+    lo = np.sum(pm * lo_m, axis=1)
+    either = np.sum(pm * (up_m | lo_m), axis=1)
+    if np.ndim(delta) == 0:
+        return float(up[0]), float(lo[0]), float(either[0])
+    return up, lo, either
 
 
 _ID_C311 = "cor-3.1.1-joint"
@@ -298,9 +307,9 @@ def _c311_exact(budget: Budget) -> CheckResult:
     up, lo, either = _rademacher_failures(1, 0.7)
     seed_wrong = either > 0.7
     worst_two = -np.inf
-    for n in range(1, budget.n(200, 30) + 1):
-        for dl in np.linspace(0.01, 0.99, budget.n(50, 10)):
-            worst_two = max(worst_two, _rademacher_failures(n, float(dl))[2] - 2 * dl)
+    n_max, dls = min(budget.n(200, 30), 1000), np.linspace(0.01, 0.99, budget.n(50, 10))
+    for n in range(1, n_max + 1):
+        worst_two = max(worst_two, float(np.max(_rademacher_failures(n, dls)[2] - 2 * dls)))
     correct_ok = worst_two <= 1e-12
     verdict = "erratum" if seed_wrong and correct_ok else ("holds" if correct_ok else "fails")
     return CheckResult(
@@ -308,7 +317,7 @@ def _c311_exact(budget: Budget) -> CheckResult:
         verdict,
         f"Rademacher, n=1, delta=0.7: P(upper fails) = {up}, P(lower fails) = {lo} (each <= "
         f"0.7) but P(joint fails) = {either} > delta; P(joint fails) <= 2 delta on n<="
-        f"{budget.n(200, 30)} x {budget.n(50, 10)} deltas (max excess {worst_two:.3g})",
+        f"{n_max} x {dls.size} deltas (max excess {worst_two:.3g})",
         details={"p_up": up, "p_lo": lo, "p_joint": either, "max_excess_2delta": worst_two},
         seed_says="with probability at least 1-delta: mu <= mu_hat + w and mu >= mu_hat - w",
         correct="each inequality separately holds with probability >= 1-delta; jointly with "
@@ -358,11 +367,13 @@ def _c311_each(budget: Budget) -> CheckResult:
 
     worst = -np.inf
     arg = None
-    for n in range(1, budget.n(200, 30) + 1):
-        for dl in np.linspace(0.005, 0.995, budget.n(60, 12)):
-            up, lo, _ = _rademacher_failures(n, float(dl))
-            if max(up, lo) - dl > worst:
-                worst, arg = max(up, lo) - dl, (n, float(dl))
+    dls = np.linspace(0.005, 0.995, budget.n(60, 12))
+    for n in range(1, min(budget.n(200, 30), 1000) + 1):
+        up, lo, _ = _rademacher_failures(n, dls)
+        ex = np.maximum(up, lo) - dls
+        i = int(np.argmax(ex))
+        if ex[i] > worst:
+            worst, arg = float(ex[i]), (n, float(dls[i]))
     # Gaussian: exact P = Phi(-sqrt(2 log(1/delta))) <= delta
     dls = np.linspace(1e-6, 0.999, 2000)
     g = float(np.max(norm.sf(np.sqrt(2 * np.log(1 / dls))) - dls))

@@ -381,16 +381,16 @@ def _a25(budget: Budget) -> CheckResult:
     # corrected chain: sum <= 1 + int_1^T = 1 + (T^{1-a}-1)/(1-a) <= T^{1-a}/(1-a)
     gap = sp.simplify(T ** (1 - a) / (1 - a) - (1 + (T ** (1 - a) - 1) / (1 - a)))
     gap_ok = is_zero(gap - a / (1 - a))  # a/(1-a) >= 0 on (0, 1)
-    Tmax = budget.n(100_000, 2000)
-    alphas = np.linspace(0.01, 0.99, budget.n(99, 15))
+    Tmax = min(budget.n(100_000, 2000), 1_000_000)
+    alphas = np.linspace(0.01, 0.99, min(budget.n(99, 15), 199))
     tt = np.arange(1, Tmax + 1, dtype=float)
-    worst_seed, worst_mid, worst_final = -np.inf, -np.inf, -np.inf
+    worst_seed, worst_mid, worst_final = np.inf, -np.inf, -np.inf
     for al in alphas:
         S = np.cumsum(tt**-al)
         seed_int = ((tt + 1) ** (1 - al) - 1) / (1 - al)
         mid = 1 + (tt ** (1 - al) - 1) / (1 - al)
         final = tt ** (1 - al) / (1 - al)
-        worst_seed = max(worst_seed, float(np.min(S - seed_int)))  # >0 everywhere => reversed
+        worst_seed = min(worst_seed, float(np.min(S - seed_int)))  # >0 everywhere => reversed
         worst_mid = max(worst_mid, float(np.max(S - mid)))
         worst_final = max(worst_final, float(np.max(S - final)))
     counter = (1.0, 2 * (math.sqrt(2) - 1))  # T=1, a=1/2
@@ -932,7 +932,7 @@ def _log443(budget: Budget) -> CheckResult:
     for kappa in kappas:
         kf = float(kappa)
         tau = _ceil_roots(T, Fraction(kappa)).astype(float)
-        for d in range(1, budget.n(12, 4) + 1):
+        for d in range(1, min(budget.n(12, 4), 30) + 1):
             for dl in (1e-6, 0.2, 0.99):
                 a59 = 2 * np.log(tt) + np.log1p(tau**d) + math.log(_PI2 / (6 * dl))
                 a61 = 2 * np.log(tt) + d * np.log(tt ** (1 / kf) + 1) + math.log(_PI2 / (3 * dl))
@@ -954,7 +954,7 @@ def _log443(budget: Budget) -> CheckResult:
     return CheckResult(
         "numeric",
         "holds" if ok else "fails",
-        f"dense grid t<={T}, d<={budget.n(12, 4)}, 8 kappas, 3 deltas + {budget.n(2000, 200)} "
+        f"dense grid t<={T}, d<={min(budget.n(12, 4), 30)}, 8 kappas, 3 deltas + {budget.n(2000, 200)} "
         f"random (t<=1e15, real kappa in [2,12], d<30): max (A.59)-(A.61) = {w1:.3g}, "
         f"max (A.61)-(A.63) = {w2:.3g} (both <= 0)",
         details={"max_59_61": w1, "max_61_63": w2},
