@@ -64,6 +64,35 @@ BOUNDS: dict[str, Callable[..., Any]] = {
     "renyi-fixed-std": _b.renyi_bound_fixed_std,
 }
 
+#: Fallback help for parameters whose function docstring does not describe them.
+_COMMON_HELP: dict[str, str] = {
+    "T": "horizon (>= 1)",
+    "K": "number of arms (positive integer)",
+    "d": "arm-space dimension (positive integer)",
+    "delta": "confidence level in (0, 1)",
+    "eps": "eps in (0, 1]: Renyi order 1 + eps",
+    "v_eps": "uniform bound v_eps >= 1 on d_{1+eps}(p_x || Phi_t) (Assumption 4.4.1)",
+    "f_inf": "sup norm of the payoff ||f||_inf (> 0)",
+    "L": "Lipschitz constant under the l1 norm (>= 0)",
+    "D": "half-side of the box [-D, D]^d containing the arms (> 0)",
+    "kappa": "discretization exponent: tau_t = ceil(t^(1/kappa))",
+    "delta0": "instantaneous regret of the initial arm",
+    "t": "iteration / number of samples (>= 1)",
+    "n": "number of samples N (>= 1)",
+    "d_renyi": "exponentiated Renyi divergence d_{1+eps} = exp(D_{1+eps}) >= 1 (inf allowed)",
+    "d2": "exponentiated 2-Renyi divergence d_2 >= 1",
+    "M": "truncation threshold (> 0, inf = none)",
+    "log_inv_delta": "log(1/delta_t) (> 0)",
+    "sigma": "standard deviation (> 0)",
+    "sigma0": "smallest standard deviation (> 0)",
+    "phi_max": "bound on the state features |phi(s)|",
+    "r_max": "bound on the per-step reward |r|",
+    "gamma": "discount factor in [0, 1)",
+    "alpha": "Renyi order alpha > 0",
+    "margin": "relative margin below the critical std ratio",
+    "beta_values": "comma-separated radii beta_1(x_1), ..., beta_T(x_T)",
+}
+
 _INT_RE = re.compile(r"^[+-]?\d+$")
 _FRAC_RE = re.compile(r"^[+-]?\d+/\d+$")
 
@@ -170,7 +199,7 @@ def register(subparsers: Any) -> None:
         sub = names.add_parser(name, help=_summary(func)[:100], description=_summary(func))
         for p in _parameters(func):
             flags = _flag(p.name)
-            doc = helps.get(p.name, "")
+            doc = helps.get(p.name) or _COMMON_HELP.get(p.name, "")
             if isinstance(p.default, bool):
                 sub.add_argument(*flags, dest=p.name, action="store_true", help=doc)
             elif isinstance(p.default, str):
