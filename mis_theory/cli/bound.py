@@ -199,7 +199,9 @@ def register(subparsers: Any) -> None:
         sub = names.add_parser(name, help=_summary(func)[:100], description=_summary(func))
         for p in _parameters(func):
             flags = _flag(p.name)
-            doc = helps.get(p.name) or _COMMON_HELP.get(p.name, "")
+            doc = helps.get(p.name, "")
+            if not doc or doc.startswith("As in") or doc.startswith("array_like"):
+                doc = _COMMON_HELP.get(p.name, doc)
             if isinstance(p.default, bool):
                 sub.add_argument(*flags, dest=p.name, action="store_true", help=doc)
             elif isinstance(p.default, str):
