@@ -195,6 +195,8 @@ def test_learn_std_grid_and_optimist2_on_the_box(tmp_path):
         (["--backend", "dask"], "--scheduler"),
         (["--learn-std", "--arms", "101"], "--std-levels"),
         (["--jobs", "0"], "--jobs"),
+        (["--kappa", "1.0"], "--kappa"),
+        (["--scheduler", "tcp://x:1"], "--scheduler"),
     ],
 )
 def test_usage_errors_exit_2_and_name_the_field(argv, field, tmp_path, capsys):
