@@ -391,7 +391,7 @@ def run_experiment(
 
     if progress is None:
         progress = sys.stderr.isatty()
-    from tqdm.auto import tqdm
+    from tqdm import tqdm  # plain text bar: no ipywidgets needed in notebooks
 
     bar = tqdm(
         total=runs * len(agents),
