@@ -37,7 +37,13 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         metavar="PATTERN",
         help="claim ids to run: glob (fnmatch) or regular expression; repeatable",
     )
-    p.add_argument("--json", dest="json_path", metavar="FILE", help="write the JSON report")
+    p.add_argument(
+        "--json",
+        dest="json_path",
+        metavar="FILE",
+        help="write the JSON report to FILE ('-': print exactly one JSON object on stdout and "
+        "send the table and summary to stderr)",
+    )
     p.add_argument(
         "--markdown", dest="markdown_path", metavar="FILE", help="write the Markdown report"
     )
@@ -55,7 +61,13 @@ def run(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from proofs_checks.budget import get_budget
-    from proofs_checks.report import format_summary, format_table, write_json, write_markdown
+    from proofs_checks.report import (
+        format_summary,
+        format_table,
+        to_json,
+        write_json,
+        write_markdown,
+    )
     from proofs_checks.runner import run_claims, select_claims
 
     if args.jobs < 1:
@@ -74,11 +86,16 @@ def run(args: argparse.Namespace) -> int:
     report = run_claims(
         selected, budget=budget, only=args.only, n_jobs=args.jobs, progress=not args.no_progress
     )
+    to_stdout = args.json_path == "-"
+    text_stream = sys.stderr if to_stdout else sys.stdout
     if not args.quiet:
-        print(format_table(report))
-        print()
-    print(format_summary(report))
-    if args.json_path:
+        print(format_table(report), file=text_stream)
+        print(file=text_stream)
+    print(format_summary(report), file=text_stream)
+    if to_stdout:
+        sys.stdout.write(to_json(report) + "\n")
+        sys.stdout.flush()
+    elif args.json_path:
         write_json(report, args.json_path)
         print(f"JSON report: {args.json_path}", file=sys.stderr)
     if args.markdown_path:

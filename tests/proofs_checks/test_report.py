@@ -149,3 +149,24 @@ def test_cli_verify_list(synthetic, capsys):
         "syn-raises",
         "syn-unsure",
     ]
+
+
+def test_cli_verify_json_to_stdout(capsys):
+    rc = main(
+        [
+            "verify",
+            "--only",
+            "table-5.3-grid-sizes",
+            "--json",
+            "-",
+            "--no-progress",
+            "--budget",
+            "quick",
+        ]
+    )
+    assert rc == 0
+    cap = capsys.readouterr()
+    doc = json.loads(cap.out)  # exactly one JSON object on stdout
+    assert doc["claims"][0]["id"] == "table-5.3-grid-sizes"
+    assert doc["claims"][0]["verdict"] == "erratum"
+    assert "table-5.3-grid-sizes" in cap.err and "exit status 0" in cap.err
