@@ -1265,3 +1265,65 @@ def _asm(budget: Budget) -> CheckResult:
             "finiteness": fin,
         },
     )
+
+
+# --------------------------------------------------------------------------------------
+# Regret rates stated after the theorems
+# --------------------------------------------------------------------------------------
+_ID_RATES = "sec-4.4-regret-rates"
+_META_RATES = dict(
+    seed_ref="Section 4.4, text after Theorems 4.4.1-4.4.3",
+    statement=(
+        "The bounds give O~(T^(1/(1+eps))) regret (O~(sqrt T) at eps = 1) for K arms, "
+        "O~(d^(eps/(1+eps)) T^(1/(1+eps))) (O~(sqrt(dT))) on a compact set, and for OPTIMIST2 "
+        "O~(d sqrt T) with kappa = 2 and O~(d T^(1-1/d)) with kappa = d."
+    ),
+    formula="d log B / d log T -> 1/(1+eps) (resp. 1 - 1/kappa); B / (d-rate) bounded in d",
+)
+
+
+@claim(_ID_RATES, **_META_RATES)
+def _rates(budget: Budget) -> CheckResult:
+    from mis_theory import bounds
+
+    Ts = np.array([1e8, 1e10, 1e12, 1e14])
+    lT = np.log(Ts)
+    out: dict[str, object] = {}
+    ok = True
+
+    def slopes(B):
+        return np.diff(np.log(B)) / np.diff(lT)
+
+    # Thm 4.4.1: slope -> 1/(1+eps) from above, the excess is O(1/log T)
+    for eps in (0.25, 0.5, 1.0):
+        s = slopes(np.asarray(bounds.regret_bound_discrete(Ts, 10, 0.2, eps, 3.0, 1.0), float))
+        target = 1 / (1 + eps)
+        excess = s - target
+        ok &= bool(np.all(excess > 0) and np.all(np.diff(excess) < 0) and excess[-1] < 0.02)
+        out[f"discrete eps={eps}"] = float(s[-1])
+    # Thm 4.4.2 at eps = 1: B / sqrt(d T log T) bounded in d (d <= 200), slope -> 1/2
+    T = 1e10
+    ds = np.arange(1, budget.n(200, 40) + 1)
+    B = np.asarray(bounds.regret_bound_compact(T, ds, 0.2, 1.0, 3.0, 1.0, 1.0, 1.0), float)
+    r = B / np.sqrt(ds * T * math.log(T))
+    ok &= bool(r.max() / r.min() < 3.0 and r[-1] <= 1.1 * r[len(r) // 2])  # no growth in d
+    out["compact B/sqrt(dTlogT) range"] = (float(r.min()), float(r.max()))
+    # Thm 4.4.3 at eps = 1: kappa = 2 -> B/(d sqrt T) bounded in d; kappa = d -> slope 1-1/d
+    B2 = np.asarray(bounds.regret_bound_discretized(T, ds, 2, 0.2, 1.0, 3.0, 1.0, 1.0, 1.0), float)
+    r2 = B2 / (ds * math.sqrt(T))
+    ok &= bool(np.all(np.diff(r2) <= 1e-12))  # B/(d sqrt T) is largest at d = 1: O(d sqrt T)
+    out["discretized kappa=2 B/(d sqrt T) range"] = (float(r2.min()), float(r2.max()))
+    Tb = np.array([1e30, 1e35, 1e40])  # the T^(1-1/d) term dominates only for huge T at d = 3
+    for d in (3, 4, 8):
+        B3 = bounds.regret_bound_discretized(Tb, d, d, 0.2, 1.0, 3.0, 1.0, 1.0, 1.0)
+        s = np.diff(np.log(np.asarray(B3, float))) / np.diff(np.log(Tb))
+        ok &= bool(abs(s[-1] - (1 - 1 / d)) < 0.01)
+        out[f"discretized kappa=d={d} slope"] = float(s[-1])
+    return CheckResult(
+        "numeric",
+        "holds" if ok else "fails",
+        f"log-log slopes of the library bounds (T in 1e8..1e14; 1e30..1e40 for kappa = d) and "
+        f"ratios over d <= "
+        f"{ds[-1]}: {out}",
+        details=out,
+    )

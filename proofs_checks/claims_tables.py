@@ -527,3 +527,53 @@ def _noise(budget: Budget) -> CheckResult:
         correct="state which: the library uses standard deviation 0.1 (the table's symbol and "
         "the authors' public environments)",
     )
+
+
+_ID_NEAR = "sec-5.2.1-near-optimal-arms"
+_META_NEAR = dict(
+    seed_ref="Section 5.2.1 and Figure 5.3 (LQG, 100 arms on [-1, 1], sigma = 0.15)",
+    statement=(
+        "The LQG task has a wide set of optimal or near-optimal arms spanning [-0.9, -0.5]; the "
+        "optimum is near mu = -0.5 ... -0.9 (GPUCB sticks to the neighbourhood of -0.5)."
+    ),
+    formula="argmax_mu E_{theta~N(mu, 0.15^2)} J(theta) in [-0.9, -0.5]",
+)
+
+
+@claim(_ID_NEAR, **_META_NEAR)
+def _near(budget: Budget) -> CheckResult:
+    """Exact arm means of the 100-arm grid (library, validated elsewhere against Monte Carlo).
+
+    'Near-optimal' is operationalised as: within 1 unit of raw return of the best arm
+    (0.2% of the payoff range C_max = 524). The check fails if the best arm or the Riccati
+    gain lies outside [-0.9, -0.5], or if that near-optimal set is not about [-0.9, -0.5]
+    (endpoints within one grid step, 0.0202, of -0.9 and -0.5 up to 0.05).
+    """
+    from mis_theory.tasks.lqg import LQG
+
+    task = LQG.seed_1d()
+    xs = np.linspace(-1, 1, 100)
+    am = task.arm_means(xs, 0.15)
+    r = np.asarray(am.raw_return, dtype=float)
+    i = int(np.argmax(r))
+    near = xs[r >= r[i] - 1.0]
+    k = float(np.asarray(task.riccati_gain()).ravel()[0])
+    ok = (
+        -0.9 <= xs[i] <= -0.5
+        and -0.9 <= k <= -0.5
+        and abs(near.min() + 0.9) < 0.05
+        and abs(near.max() + 0.5) < 0.05
+    )
+    return CheckResult(
+        "numeric",
+        "holds" if ok else "fails",
+        f"best of 100 arms: mu = {xs[i]:.3f} (return {r[i]:.3f}); Riccati gain {k:.3f}; arms "
+        f"within 1 raw return unit of the best span [{near.min():.3f}, {near.max():.3f}]; "
+        f"returns at mu = -1, 0, 1: {r[0]:.2f}, {r[np.argmin(np.abs(xs))]:.2f}, {r[-1]:.2f}",
+        details={
+            "best_mu": float(xs[i]),
+            "best_return": float(r[i]),
+            "riccati": k,
+            "near_set": (float(near.min()), float(near.max())),
+        },
+    )
