@@ -1284,6 +1284,153 @@ def _gh_partitioned(
 
 
 # ----------------------------------------------------------------------------- Monte Carlo
+class _LogF:
+    r"""Value, gradient and Hessian of :math:`\log f = a\log p + (1-a)\log\Phi` at x (d,).
+
+    :math:`\nabla^2\log\Phi = \sum_k r_k(g_kg_k^\top - P_k) - \bar g\bar g^\top`, with
+    responsibilities :math:`r_k`, :math:`g_k = -P_k(x-\mu_k)`, :math:`\bar g = \sum_k r_kg_k`.
+    Precision matrices are formed once by Cholesky solves (small d only).
+    """
+
+    def __init__(self, p: Gaussian, q: GaussianMixture, a: float) -> None:
+        d = p.dim
+        eye = np.eye(d)
+        self.a = a
+        self.mp = p.mean
+        self.Pp = cho_solve((p.chol, True), eye)
+        self.cp = -0.5 * p.logdet - 0.5 * d * _LOG_2PI
+        keep = q.weights > 0
+        self.mus = np.array([c.mean for c in q.components])[keep]
+        self.Ps = np.array([cho_solve((c.chol, True), eye) for c in q.components])[keep]
+        self.cs = np.array(
+            [
+                math.log(w) - 0.5 * c.logdet - 0.5 * d * _LOG_2PI
+                for w, c in zip(q.weights, q.components, strict=True)
+                if w > 0
+            ]
+        )
+
+    def value_grad(self, x: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
+        v, g, _ = self.all(x, hess=False)
+        return v, g
+
+    def all(
+        self, x: NDArray[np.float64], hess: bool = True
+    ) -> tuple[float, NDArray[np.float64], NDArray[np.float64] | None]:
+        a = self.a
+        dp = x - self.mp
+        gp = -self.Pp @ dp
+        lp = self.cp + 0.5 * float(dp @ gp)
+        diff = x[None, :] - self.mus
+        gs = -np.einsum("kij,kj->ki", self.Ps, diff)
+        lr = self.cs + 0.5 * np.einsum("ki,ki->k", diff, gs)
+        top = float(np.max(lr))
+        e = np.exp(lr - top)
+        lphi = top + math.log(float(np.sum(e)))
+        r = e / np.sum(e)
+        gbar = r @ gs
+        val = a * lp + (1.0 - a) * lphi
+        grad = a * gp + (1.0 - a) * gbar
+        if not hess:
+            return val, grad, None
+        H_phi = (
+            np.einsum("k,ki,kj->ij", r, gs, gs)
+            - np.einsum("k,kij->ij", r, self.Ps)
+            - np.outer(gbar, gbar)
+        )
+        return val, grad, -a * self.Pp + (1.0 - a) * H_phi
+
+
+def _laplace_modes(
+    p: Gaussian, q: GaussianMixture, a: float, starts: list[NDArray[np.float64]]
+) -> list[tuple[NDArray[np.float64], NDArray[np.float64], float]]:
+    """Distinct local maxima of log f from ``starts``: (mode, Laplace covariance, log mass)."""
+    modes: list[tuple[NDArray[np.float64], NDArray[np.float64], float]] = []
+    d = p.dim
+    lf = _LogF(p, q, a)
+
+    def neg(x: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
+        v, g = lf.value_grad(x)
+        return -v, -g
+
+    for x0 in starts:
+        res = optimize.minimize(
+            neg, x0, jac=True, method="BFGS", options={"gtol": 1e-9, "maxiter": 300}
+        )
+        x = res.x
+        val, _, H = lf.all(x)
+        assert H is not None
+        try:
+            L = np.linalg.cholesky(-0.5 * (H + H.T))
+        except np.linalg.LinAlgError:
+            continue  # not a strict local maximum
+        cov = cho_solve((L, True), np.eye(d))
+        if any(np.linalg.norm(L.T @ (x - m[0])) < 1e-3 for m in modes):
+            continue
+        logmass = val + 0.5 * d * _LOG_2PI - float(np.sum(np.log(np.diag(L))))
+        modes.append((x, 0.5 * (cov + cov.T), logmass))
+    return modes
+
+
+def _proposal(p: Gaussian, q: GaussianMixture, a: float) -> GaussianMixture | None:
+    r"""Importance density E/M for :math:`f = p^a\Phi^{1-a}` (``None``: no envelope).
+
+    Half of the mass on the Laplace approximations at the local modes of f (covariances
+    inflated 1.5^2, weights by Laplace mass), half on the envelope mixture (weights by envelope
+    mass). The envelope half bounds the weights (:func:`renyi_monte_carlo`); the modal half
+    puts the samples where f has its mass.
+    """
+    envs = _envelopes(p, q, a)
+    if not envs:
+        return None
+    starts = [p.mean] + [c.mean for c in q.components] + [e[0] for e in envs]
+    modes = _laplace_modes(p, q, a, starts)
+    le = np.array([e[3] for e in envs])
+    we = np.exp(le - le.max())
+    we = 0.5 * we / we.sum() if modes else we / we.sum()
+    comps = [Gaussian(e[0], e[1]) for e in envs]
+    weights = list(we)
+    if modes:
+        lm = np.array([m[2] for m in modes])
+        wm = np.exp(lm - lm.max())
+        weights += list(0.5 * wm / wm.sum())
+        comps += [Gaussian(m[0], 2.25 * m[1]) for m in modes]
+    w = np.array(weights)
+    return GaussianMixture(w / w.sum(), comps)
+
+
+def _adapt(
+    p: Gaussian,
+    q: GaussianMixture,
+    a: float,
+    G: GaussianMixture,
+    rng: np.random.Generator,
+    n0: int,
+) -> GaussianMixture:
+    r"""One round of moment matching: add :math:`\mathcal N(\hat m, 1.5^2\hat S)` fitted to a
+    weighted pilot sample of size ``n0`` from G (pilot discarded), with a third of the mass.
+
+    The envelope components of G keep a positive share, so the weights stay bounded.
+    """
+    z = G.sample(n0, rng)
+    s = a * np.asarray(p.logpdf(z)) + (1.0 - a) * np.asarray(q.logpdf(z)) - np.asarray(G.logpdf(z))
+    w = np.exp(s - special.logsumexp(s))
+    m = w @ z
+    S = (z - m).T @ ((z - m) * w[:, None])
+    S = 0.5 * (S + S.T)
+    ess = 1.0 / float(np.sum(w * w))
+    try:
+        np.linalg.cholesky(S)
+    except np.linalg.LinAlgError:
+        return G
+    if ess < 2.0 * p.dim + 2.0:
+        return G
+    return GaussianMixture(
+        np.concatenate([G.weights * (2.0 / 3.0), [1.0 / 3.0]]),
+        [*G.components, Gaussian(m, 2.25 * S)],
+    )
+
+
 def renyi_monte_carlo(
     p: Gaussian,
     mixture: GaussianMixture | Gaussian,
@@ -1291,33 +1438,55 @@ def renyi_monte_carlo(
     n: int,
     rng: np.random.Generator,
     confidence: float = 0.95,
+    sampler: str = "defensive",
 ) -> MonteCarloResult:
     r"""Monte-Carlo estimate of :math:`D_\alpha(P\|\Phi)` with an asymptotic confidence interval.
 
-    Sampler (chosen for the weakest finite-variance condition):
+    :math:`I = \int p^\alpha\Phi^{1-\alpha} = E_G[Y]`, :math:`Y = p^\alpha\Phi^{1-\alpha}/g`
+    for a sampling density :math:`g`, estimated by :math:`\bar Y` (``logsumexp``), and
+    :math:`\hat D = \log\bar Y/(\alpha-1)`.
 
-    * :math:`\alpha > 1/2`: :math:`z_i \sim P`, :math:`Y_i = (p/\Phi)^{\alpha-1}(z_i)`,
-      :math:`E Y = \int p^\alpha\Phi^{1-\alpha}`. :math:`\mathrm{Var}\,Y < \infty` iff
-      :math:`\int p^{2\alpha-1}\Phi^{2-2\alpha} < \infty`, the same integral at order
-      :math:`2\alpha - 1`: always for :math:`\alpha \le 1`, and for :math:`\alpha > 1` a weaker
-      requirement than sampling from :math:`\Phi` (order :math:`2\alpha`, larger, since
-      :math:`D_\alpha` is non-decreasing in :math:`\alpha`). For Gaussians with one component it
-      reads :math:`(2\alpha-1)\Sigma_Q + (2-2\alpha)\Sigma_P \succ 0`.
-    * :math:`\alpha \le 1/2`: :math:`z_i \sim \Phi`, :math:`Y_i = (p/\Phi)^\alpha(z_i)`; the
-      variance is the order-:math:`2\alpha \le 1` integral, always finite.
-    * :math:`\alpha = 1`: :math:`z_i \sim P`, the plain mean of :math:`\log p - \log\Phi`
-      (finite variance for Gaussians).
+    Samplers (``sampler``):
 
-    Estimate :math:`\hat D = \log(\frac1n\sum_i Y_i)/(\alpha-1)` by ``logsumexp``. Interval:
-    delta method on the log scale, :math:`\log\bar Y \pm z_{(1+\gamma)/2}\,
-    \hat s/(\bar Y\sqrt n)`, mapped through the monotone map :math:`x \mapsto x/(\alpha-1)`
-    (end points swapped for :math:`\alpha < 1`).
+    * ``"defensive"`` (default): a defensive mixture (Hesterberg 1995)
+      :math:`g = \tfrac23(\tfrac12 E + \tfrac12 M) + \tfrac13 A`, with E the normalised
+      envelopes :math:`e^{h_k}` of the module docstring (:math:`\Lambda_k \succ 0`, weights
+      :math:`\propto\int e^{h_k}`), M the Laplace approximations at the local modes of the
+      integrand (covariances inflated 1.5^2), and A a Gaussian moment-matched to a weighted
+      pilot sample of ``min(n, 4000)`` draws from the rest (pilot discarded; inflated 1.5^2).
+      **The weights are bounded** thanks to E: for :math:`\alpha > 1`,
+      :math:`p^\alpha\Phi^{1-\alpha} \le e^{h_k}` for each k, so :math:`Y \le
+      3\int e^{h_k}/\pi_k`; for :math:`\alpha < 1`, :math:`p^\alpha\Phi^{1-\alpha} \le
+      \sum_j e^{h_j}` gives :math:`Y \le 3K\sum_j\int e^{h_j}`. Finite variance always (but
+      the bound can be huge relative to I, so the CLT can still be slow). If no single
+      :math:`\Lambda_k` is positive definite (possible in d >= 2 only, module docstring) it
+      falls back on ``"target"``.
+    * ``"target"``: :math:`z \sim P`, :math:`Y = (p/\Phi)^{\alpha-1}`. Finite variance iff the
+      order-:math:`(2\alpha-1)` integral is finite (always for :math:`\alpha \le 1`; weaker
+      than ``"behaviour"``'s order :math:`2\alpha` for :math:`\alpha > 1`, as
+      :math:`D_\alpha` is non-decreasing in :math:`\alpha`).
+    * ``"behaviour"``: :math:`z \sim \Phi`, :math:`Y = (p/\Phi)^\alpha`; finite variance iff the
+      order-:math:`2\alpha` integral is finite (always for :math:`\alpha \le 1/2`).
 
-    Bias: :math:`E\log\bar Y \le \log EY` (Jensen), about :math:`-\mathrm{Var}(Y)/(2n(EY)^2)`,
-    so :math:`\hat D` is biased low for :math:`\alpha > 1` and high for :math:`\alpha < 1`.
-    The interval is asymptotic; when ``variance_finite`` is False (heavy-tailed :math:`Y`) the
-    CLT fails, :math:`\hat s` is unstable and the interval typically undercovers badly; it is
-    still returned, flagged. If the order-:math:`\alpha` integral itself diverges,
+    ``"target"``/``"behaviour"`` can fail badly even with finite variance, when the mass of
+    :math:`p^\alpha\Phi^{1-\alpha}` sits far in the sampler's tail. Measured (2-D, alpha = 3,
+    :math:`P` at (-1.68, 0.99) with sd ~0.7, the integrand peaking at (-11.1, 10.5)): quadrature
+    (confirmed on a 1501^2 grid) gives D = 43.82; ``"target"`` gives 21.05, 20.91, 22.44 for
+    n = 1e4, 1e5, 1e6 with 95% intervals of width ~1-2 that all exclude the truth;
+    ``"defensive"`` gives 43.815, 43.810, 43.817 (n = 1e3, 1e4, 1e5) and covers the truth in
+    94 of 100 seeds at n = 1e4 (``tests/test_mixture.py::test_monte_carlo_far_tail_mass``).
+
+    :math:`\alpha = 1` (KL): :math:`z \sim P`, the plain mean of :math:`\log p - \log\Phi`
+    (finite variance for Gaussians); ``sampler`` is ignored.
+
+    Interval: delta method on the log scale, :math:`\log\bar Y \pm z_{(1+\gamma)/2}\,
+    \hat s/(\bar Y\sqrt n)`, mapped through :math:`x \mapsto x/(\alpha-1)` (end points swapped
+    for :math:`\alpha < 1`). Bias: :math:`E\log\bar Y \le \log EY` (Jensen), about
+    :math:`-\mathrm{Var}(Y)/(2n(EY)^2)`: :math:`\hat D` is biased low for :math:`\alpha > 1`,
+    high for :math:`\alpha < 1`. The interval is asymptotic; with ``variance_finite`` False
+    (heavy-tailed :math:`Y`, Gaussian case: the order-:math:`(2\alpha-1)` resp.
+    :math:`2\alpha` integral is infinite) the CLT fails and the interval typically undercovers
+    badly; it is still returned, flagged. If the order-:math:`\alpha` integral itself diverges,
     :math:`D = \infty` is returned (decided analytically) with ``ci = (inf, inf)``.
 
     Parameters
@@ -1332,10 +1501,13 @@ def renyi_monte_carlo(
         Source of randomness (same seed, same result).
     confidence : float
         Level in (0, 1).
+    sampler : {"defensive", "target", "behaviour"}
+        Sampling density (see above).
 
     Returns
     -------
     MonteCarloResult
+        ``sampler`` reports the density actually used.
     """
     p = _check_target(p)
     q = _as_mixture(mixture, "mixture")
@@ -1344,6 +1516,8 @@ def renyi_monte_carlo(
     n = check_positive_int(n, "n", minimum=2)
     rng = check_generator(rng)
     conf = check_probability(confidence, "confidence")
+    if sampler not in ("defensive", "target", "behaviour"):
+        raise ValueError(f"sampler must be 'envelope', 'target' or 'behaviour', got {sampler!r}")
     zq = float(stats.norm.ppf(0.5 * (1.0 + conf)))
     if not _mixture_order_finite(p, q, a):
         return MonteCarloResult(
@@ -1351,18 +1525,13 @@ def renyi_monte_carlo(
             ci=(math.inf, math.inf),
             n=n,
             variance_finite=False,
-            sampler="target",
+            sampler=sampler,
             alpha=a,
             confidence=conf,
         )
-    if a > 0.5:
-        z = p.sample(n, rng)
-        sampler = "target"
-    else:
-        z = q.sample(n, rng)
-        sampler = "behaviour"
-    lw = np.asarray(p.logpdf(z), dtype=np.float64) - np.asarray(q.logpdf(z), dtype=np.float64)
     if a == 1.0:
+        z = p.sample(n, rng)
+        lw = np.asarray(p.logpdf(z), dtype=np.float64) - np.asarray(q.logpdf(z), dtype=np.float64)
         D = float(np.mean(lw))
         se = float(np.std(lw, ddof=1)) / math.sqrt(n)
         return MonteCarloResult(
@@ -1370,17 +1539,35 @@ def renyi_monte_carlo(
             ci=(D - zq * se, D + zq * se),
             n=n,
             variance_finite=True,
-            sampler=sampler,
+            sampler="target",
             alpha=a,
             confidence=conf,
             se_log=se,
         )
-    s = (a - 1.0) * lw if sampler == "target" else a * lw
+    G = _proposal(p, q, a) if sampler == "defensive" else None
+    if sampler == "defensive" and G is None:
+        sampler = "target"
+    if G is not None:
+        G = _adapt(p, q, a, G, rng, min(n, 4000))
+        z = G.sample(n, rng)
+        lp = np.asarray(p.logpdf(z), dtype=np.float64)
+        lq = np.asarray(q.logpdf(z), dtype=np.float64)
+        s = a * lp + (1.0 - a) * lq - np.asarray(G.logpdf(z), dtype=np.float64)
+        var_finite = True
+    else:
+        src = p if sampler == "target" else q
+        z = src.sample(n, rng)
+        lw = np.asarray(p.logpdf(z), dtype=np.float64) - np.asarray(q.logpdf(z), dtype=np.float64)
+        if sampler == "target":
+            s = (a - 1.0) * lw
+            var_finite = a <= 1.0 or _mixture_order_finite(p, q, 2.0 * a - 1.0)
+        else:
+            s = a * lw
+            var_finite = 2.0 * a <= 1.0 or _mixture_order_finite(p, q, 2.0 * a)
     log_mean = float(special.logsumexp(s)) - math.log(n)
     rel = np.exp(s - log_mean)  # Y_i / Ybar, mean exactly 1
     se_log = float(np.std(rel, ddof=1)) / math.sqrt(n)
     lo, hi = (log_mean - zq * se_log) / (a - 1.0), (log_mean + zq * se_log) / (a - 1.0)
-    var_finite = True if a <= 1.0 else _mixture_order_finite(p, q, 2.0 * a - 1.0)
     return MonteCarloResult(
         D=log_mean / (a - 1.0),
         ci=(min(lo, hi), max(lo, hi)),

@@ -418,7 +418,8 @@ def test_variational_huge_and_infinite_coefficients():
 
 # ----------------------------------------------------------------------------- Monte Carlo
 def test_monte_carlo_ci_coverage():
-    """200 seeds, n = 4000, nominal 95% interval against the quadrature value, two orders.
+    """200 seeds, n = 4000, nominal 95% interval against the quadrature value, two orders
+    (alpha = 0.4 with z ~ P, alpha = 2 with the default defensive sampler).
     We require at least 177 covers per order: under nominal coverage
     P(Bin(200, 0.95) < 177) = 7.2e-5 (1.0e-3 even at a true coverage of 0.94), so the
     false-alarm probability is <= 1.5e-4 for the test; a true coverage of 0.85 is caught with
@@ -428,11 +429,11 @@ def test_monte_carlo_ci_coverage():
     assert stats.binom.cdf(176, 200, 0.95) < 1e-4
     assert stats.binom.sf(176, 200, 0.85) < 0.1
     seeds = np.random.SeedSequence(2024).spawn(200)
-    for alpha in (0.4, 2.0):
+    for alpha, sampler in ((0.4, "target"), (2.0, "defensive")):
         ref = renyi_quadrature(p, q, alpha).D
         covers = 0
         for s in seeds:
-            m = renyi_monte_carlo(p, q, alpha, 4000, np.random.default_rng(s))
+            m = renyi_monte_carlo(p, q, alpha, 4000, np.random.default_rng(s), sampler=sampler)
             covers += m.ci[0] <= ref <= m.ci[1]
         assert m.variance_finite
         assert covers >= 177, (alpha, covers)
@@ -455,12 +456,23 @@ def test_monte_carlo_deterministic_and_kl():
 
 
 def test_monte_carlo_variance_flag():
-    """Var[(p/q)^(alpha-1)] under P is finite iff (2a-1) s_q^2 + (2-2a) s_p^2 > 0."""
+    """Var[(p/q)^(alpha-1)] under P is finite iff (2a-1) s_q^2 + (2-2a) s_p^2 > 0
+    (at alpha = 2: s_p^2 < 1.5 s_q^2)."""
     q = Gaussian(0.0, 1.0)
-    m1 = renyi_monte_carlo(Gaussian(0.0, 1.4), q, 2.0, 100, np.random.default_rng(0))
-    m2 = renyi_monte_carlo(Gaussian(0.0, 1.6), q, 2.0, 100, np.random.default_rng(0))
+    kw = {"sampler": "target"}
+    m1 = renyi_monte_carlo(Gaussian(0.0, 1.4), q, 2.0, 100, np.random.default_rng(0), **kw)
+    m2 = renyi_monte_carlo(Gaussian(0.0, 1.6), q, 2.0, 100, np.random.default_rng(0), **kw)
     assert m1.variance_finite and not m2.variance_finite
     assert math.isfinite(m2.D)
+    # z ~ Phi: order 2 alpha = 4 needs 4 - 3 * 1.4 > 0: infinite already at 1.4
+    m3 = renyi_monte_carlo(
+        Gaussian(0.0, 1.4), q, 2.0, 100, np.random.default_rng(0), sampler="behaviour"
+    )
+    assert not m3.variance_finite
+    # the default defensive sampler has bounded weights
+    assert renyi_monte_carlo(
+        Gaussian(0.0, 1.6), q, 2.0, 100, np.random.default_rng(0)
+    ).variance_finite
 
 
 # ----------------------------------------------------------------------------- ESS
@@ -475,7 +487,10 @@ def test_ess_estimate_is_unreliable():
     ests = [ess_divergence_estimate(p, q, 1000, np.random.default_rng(s)).d for s in range(100)]
     assert max(ests) <= 1000 + 1e-9
     assert np.median(ests) < true / 50
-    mc = [renyi_monte_carlo(p, q, 2.0, 1000, np.random.default_rng(s)).d for s in range(100)]
+    mc = [
+        renyi_monte_carlo(p, q, 2.0, 1000, np.random.default_rng(s), sampler="target").d
+        for s in range(100)
+    ]
     assert true / 2 < np.median(mc) < true * 2
     # and it is consistent for a close pair: d_2 = e^{0.01}; 2e5 samples within 1%
     e = ess_divergence_estimate(Gaussian(0.1, 1.0), q, 200_000, np.random.default_rng(1))
@@ -518,3 +533,48 @@ def test_input_validation():
         renyi_monte_carlo(p, q, 2.0, 10, 0)
     with pytest.raises(ValueError, match="confidence"):
         renyi_monte_carlo(p, q, 2.0, 10, np.random.default_rng(0), confidence=1.5)
+
+
+def test_monte_carlo_far_tail_mass():
+    """A 2-D case (found by a random stress run) where the integrand peaks ~14 target standard
+    deviations from P's mean: sampling from P gives intervals that exclude the truth, the
+    default defensive sampler covers it. Reference: quadrature, checked against an
+    independent 1201^2 Riemann sum over the quadrature box (the integrand is smooth; the
+    Riemann sum converges geometrically)."""
+    p = Gaussian(
+        [-1.6793880577262934, 0.992841036081797],
+        [[0.4995265539131553, -0.08718640067275599], [-0.08718640067275599, 0.5257982350961862]],
+    )
+    q = GaussianMixture(
+        [0.93859541441042, 0.061404585589579855],
+        [
+            Gaussian(
+                [0.9083858911106355, -0.14074496535609793],
+                [
+                    [0.4232121432080198, -0.02464305759447077],
+                    [-0.02464305759447077, 0.5021829950825811],
+                ],
+            ),
+            Gaussian(
+                [0.5010587302152065, -0.21644972138483265],
+                [
+                    [4.621851069933464, 0.2878080319081879],
+                    [0.2878080319081879, 0.27765832272135493],
+                ],
+            ),
+        ],
+    )
+    r = renyi_quadrature(p, q, 3.0)
+    xs, ys = np.linspace(-27.2, -0.8, 1201), np.linspace(-3.3, 19.8, 1201)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    pts = np.stack([X.ravel(), Y.ravel()], axis=1)
+    lf = 3.0 * p.logpdf(pts) - 2.0 * q.logpdf(pts)
+    top = lf.max()
+    riemann = (top + math.log(np.sum(np.exp(lf - top)) * (xs[1] - xs[0]) * (ys[1] - ys[0]))) / 2.0
+    assert r.D == pytest.approx(riemann, abs=1e-8)
+    assert harmonic_mean_bound(p, q, 3.0).D >= r.D
+    bad = renyi_monte_carlo(p, q, 3.0, 100_000, np.random.default_rng(1), sampler="target")
+    assert bad.variance_finite and bad.ci[1] < r.D - 15.0  # finite variance, yet 20 nats off
+    good = renyi_monte_carlo(p, q, 3.0, 20_000, np.random.default_rng(2), confidence=0.999)
+    assert good.sampler == "defensive"
+    assert good.ci[0] <= r.D <= good.ci[1]  # false alarm ~1e-3 (CLT; 94/100 at 95% measured)
