@@ -9,7 +9,8 @@ The SPEC file is one JSON object::
                            {"mean": [2.0], "cov": [[0.8]]}]},   # or a single Gaussian
       "alpha": 2.0,
       "methods": ["harmonic", "variational", "quadrature", "mc"],   # optional
-      "n": 10000, "seed": 0, "confidence": 0.95                       # optional (mc, ess)
+      "n": 10000, "seed": 0, "confidence": 0.95,                      # optional (mc, ess)
+      "sampler": "defensive"                     # optional (mc): defensive | target | behaviour
     }
 
 A Gaussian is ``{"mean": [...], "cov": [[...]]}`` (full covariance), ``{"mean": [...],
@@ -41,7 +42,7 @@ from mis_theory.cli.common import CLIError, emit_json
 __all__ = ["register", "run", "parse_spec", "compute"]
 
 METHODS = ("exact", "harmonic", "variational", "quadrature", "mc", "ess")
-_KNOWN_KEYS = {"p", "q", "alpha", "methods", "n", "seed", "confidence"}
+_KNOWN_KEYS = {"p", "q", "alpha", "methods", "n", "seed", "confidence", "sampler"}
 
 
 def register(subparsers: Any) -> argparse.ArgumentParser:
@@ -207,6 +208,11 @@ def parse_spec(spec: Any) -> dict[str, Any]:
     conf = _number(spec.get("confidence", 0.95), "confidence")
     if not 0.0 < conf < 1.0:
         raise CLIError(f"must lie in (0, 1), got {conf!r}", "confidence")
+    sampler = spec.get("sampler", "defensive")
+    if sampler not in ("defensive", "target", "behaviour"):
+        raise CLIError(
+            f"must be 'defensive', 'target' or 'behaviour', got {json.dumps(sampler)}", "sampler"
+        )
     return {
         "p": p,
         "q": q,
@@ -215,6 +221,7 @@ def parse_spec(spec: Any) -> dict[str, Any]:
         "n": n,
         "seed": seed,
         "confidence": conf,
+        "sampler": sampler,
     }
 
 
@@ -253,7 +260,15 @@ def compute(parsed: dict[str, Any]) -> dict[str, Any]:
             out[m] = {"D": r.D, "d": r.d, "error": r.error, "scheme": r.method}
         elif m == "mc":
             rng = np.random.default_rng(np.random.SeedSequence(parsed["seed"]))
-            c = mx.renyi_monte_carlo(p, q, a, parsed["n"], rng, confidence=parsed["confidence"])
+            c = mx.renyi_monte_carlo(
+                p,
+                q,
+                a,
+                parsed["n"],
+                rng,
+                confidence=parsed["confidence"],
+                sampler=parsed["sampler"],
+            )
             out[m] = {
                 "D": c.D,
                 "d": c.d,

@@ -163,6 +163,7 @@ def test_mc_is_deterministic(tmp_path: Path, capsys: pytest.CaptureFixture[str])
         ({"n": 1}, "n"),
         ({"seed": -3}, "seed"),
         ({"confidence": 1.5}, "confidence"),
+        ({"sampler": "uniform"}, "sampler"),
         ({"extra": 1}, "SPEC"),
     ],
 )
@@ -217,3 +218,16 @@ def test_subprocess_entry_point(tmp_path: Path) -> None:
         check=False,
     )
     assert bad.returncode == 2 and "SPEC:" in bad.stderr
+
+
+@pytest.mark.parametrize(
+    "path", sorted((ROOT / "examples").glob("divergence_*.json")), ids=lambda p: p.name
+)
+def test_every_example_spec_runs(path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Shipped examples run, print strict JSON, and the bounds lie above the quadrature."""
+    assert main(["divergence", str(path), "--json"]) == 0
+    res = _strict_loads(capsys.readouterr().out)["results"]
+    if "quadrature" in res and "harmonic" in res:
+        assert res["harmonic"]["D"] >= res["quadrature"]["D"] - 1e-10
+    if "exact" in res and "quadrature" in res:
+        assert res["quadrature"]["D"] == pytest.approx(res["exact"]["D"], rel=1e-9)
