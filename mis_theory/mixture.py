@@ -287,12 +287,12 @@ def _check_dims(p_dim: int, q: GaussianMixture, pname: str, qname: str) -> None:
 def _logsumexp_neg(a: NDArray[np.float64], axis: int = -1) -> NDArray[np.float64]:
     """``-logsumexp(a, axis)`` returning ``+inf`` (no warning) where every entry is ``-inf``."""
     m = np.max(a, axis=axis, keepdims=True)
-    empty = ~np.isfinite(m)
-    m_safe = np.where(empty, 0.0, m)
-    s = np.sum(np.exp(a - m_safe), axis=axis, keepdims=True)
+    empty = m == -np.inf
+    if np.any(empty):
+        m = np.where(empty, 0.0, m)
+    s = np.sum(np.exp(a - m), axis=axis, keepdims=True)
     with np.errstate(divide="ignore"):
-        out = -(m_safe + np.log(np.where(empty, 1.0, s)))
-    out = np.where(empty, np.inf, out)
+        out = -(m + np.log(s))  # s == 0 exactly where the slice is empty: -log 0 = +inf
     return np.squeeze(out, axis=axis)
 
 
@@ -328,12 +328,12 @@ def log_harmonic_mean_bound(D_components: ArrayLike, weights: ArrayLike) -> NDAr
         raise ValueError("D_components must have a last axis of length K >= 1, got a scalar")
     if D.shape[-1] == 0:
         raise ValueError("D_components is empty: a mixture needs at least one component")
-    if np.any(np.isnan(D)) or np.any(D == -np.inf):
+    if not np.all(D > -np.inf):  # one pass: catches NaN and -inf
         raise ValueError("D_components contains NaN or -inf; divergences lie in [0, +inf]")
     if w.ndim == 0 or not np.all(np.isfinite(w)) or np.any(w < 0):
         raise ValueError(f"weights must be finite, non-negative and of length K, got {w!r}")
     try:
-        Db, wb = np.broadcast_arrays(D, w)
+        np.broadcast_shapes(D.shape, w.shape)
     except ValueError:
         raise ValueError(
             f"weights of shape {w.shape} do not broadcast against D_components of shape {D.shape}"
@@ -345,9 +345,9 @@ def log_harmonic_mean_bound(D_components: ArrayLike, weights: ArrayLike) -> NDAr
             "divide them by their sum"
         )
     with np.errstate(divide="ignore"):
-        logw = np.log(wb)
-    terms = np.where((wb > 0) & np.isfinite(Db), logw - np.where(np.isfinite(Db), Db, 0.0), -np.inf)
-    return _logsumexp_neg(terms, axis=-1)
+        logw = np.log(w)
+    # log w - D is -inf (never NaN) for D = +inf or w = 0, since D > -inf was checked.
+    return _logsumexp_neg(logw - D, axis=-1)
 
 
 def harmonic_mean_bound(
