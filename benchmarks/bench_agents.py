@@ -64,7 +64,13 @@ def _warm_up() -> float:
     """Compile (or load from cache) the numba kernels; return the seconds it took."""
     from mis_theory.agents._kernels import (
         add_behaviour_column,
+        diag_gaussian_row,
+        index_terms,
+        masked_weights_factor,
         optimist_index,
+        optimist_select_lazy,
+        tbh_index_arms,
+        tbh_index_arms_parallel,
         tbh_index_parallel,
     )
 
@@ -77,6 +83,15 @@ def _warm_up() -> float:
     optimist_index(dens[:, :2], phi, f, log_s[:2], 4, 2.0, 1.0, 1.0)  # OPTIMIST2 layout
     tbh_index_parallel(dens, phi, f, np.ones(3), 4)
     add_behaviour_column(phi, dens, 0, 4)
+    # OPTIMIST (arm-major layout, branch-and-bound selection)
+    dens_t = np.ones((3, 4))
+    inv = np.empty(4)
+    m, bonus = index_terms(log_s, 4, 2.0, 1.0, 1.0)
+    masked_weights_factor(phi, f, 4, inv)
+    tbh_index_arms(dens_t, inv, f, m, 4)
+    tbh_index_arms_parallel(dens_t, inv, f, m, 4)
+    optimist_select_lazy(dens_t, inv, f, m, bonus, np.full(3, np.inf), np.zeros(3), 0, 4, 1e-9)
+    diag_gaussian_row(np.zeros((3, 1)), np.ones((3, 1)), np.zeros(3), np.zeros(1), np.empty(3))
     return time.perf_counter() - t0
 
 

@@ -34,6 +34,11 @@ __all__ = [
     "optimist_index",
     "add_behaviour_column",
     "diag_gaussian_row",
+    "masked_weights_factor",
+    "tbh_arm_estimate",
+    "tbh_index_arms",
+    "tbh_index_arms_parallel",
+    "optimist_select_lazy",
 ]
 
 _BLOCK = 32  # arms per parallel task
@@ -219,3 +224,138 @@ def diag_gaussian_row(
             r = z[i] - means[x, i]
             q += r * r * inv_var[x, i]
         out[x] = log_norm[x] - 0.5 * q
+
+
+# ------------------------------------------------------------------------------------------
+# Arm-major layout (OPTIMIST): ``dens_t[x, k] = p_x(z_k) exp(-c_k)``, one contiguous row per
+# arm, so that one arm's estimate reads ``t`` contiguous values and can be evaluated alone
+# (branch-and-bound selection below).
+# ------------------------------------------------------------------------------------------
+@njit(cache=True, fastmath=False)
+def masked_weights_factor(
+    phi_sum: np.ndarray, f: np.ndarray, t: int, out: np.ndarray
+) -> None:  # pragma: no cover - compiled by numba
+    """``out[k] = t / phi_sum[k]`` where ``f[k] != 0``, else ``0`` (``k < t``).
+
+    A zero payoff contributes an exact ``0`` to every estimate (``min(0, M) * 0 = 0`` even
+    for ``M = inf``), so the reduction below needs no branch and never forms ``inf * 0``.
+    """
+    for k in range(t):
+        if f[k] == 0.0:
+            out[k] = 0.0
+        else:
+            out[k] = t / phi_sum[k]
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def tbh_arm_estimate(
+    row: np.ndarray, inv: np.ndarray, f: np.ndarray, mx: float, t: int
+) -> float:  # pragma: no cover - compiled by numba
+    """``(1/t) sum_{k<t} min(row[k] inv[k], mx) f[k]`` for one arm (vectorised reduction).
+
+    ``reassoc`` lets LLVM split the sum into SIMD partial sums (the terms are all
+    non-negative, so the order changes the result only at the level of rounding,
+    ``<= t * 2^-53`` relative; measured ``<= 7e-15`` against numpy at ``t = 5000``).  The
+    order is a fixed function of ``t`` and of the compiled code, identical for every arm and
+    every thread count.
+    """
+    s = 0.0
+    for k in range(t):
+        s += min(row[k] * inv[k], mx) * f[k]
+    return s / t
+
+
+@njit(cache=True, fastmath=False)
+def tbh_index_arms(
+    dens_t: np.ndarray, inv: np.ndarray, f: np.ndarray, m: np.ndarray, t: int
+) -> np.ndarray:  # pragma: no cover - compiled by numba
+    """Estimates of all arms from the arm-major matrix (serial), see :func:`tbh_index_serial`.
+
+    ``inv`` comes from :func:`masked_weights_factor`.
+    """
+    n_arms = dens_t.shape[0]
+    out = np.empty(n_arms)
+    for x in range(n_arms):
+        out[x] = tbh_arm_estimate(dens_t[x], inv, f, m[x], t)
+    return out
+
+
+@njit(cache=True, fastmath=False, parallel=True)
+def tbh_index_arms_parallel(
+    dens_t: np.ndarray, inv: np.ndarray, f: np.ndarray, m: np.ndarray, t: int
+) -> np.ndarray:  # pragma: no cover - compiled by numba
+    """:func:`tbh_index_arms` with the arms split over threads (bitwise identical)."""
+    n_arms = dens_t.shape[0]
+    out = np.empty(n_arms)
+    for x in prange(n_arms):
+        out[x] = tbh_arm_estimate(dens_t[x], inv, f, m[x], t)
+    return out
+
+
+@njit(cache=True, fastmath=False)
+def optimist_select_lazy(
+    dens_t: np.ndarray,
+    inv: np.ndarray,
+    f: np.ndarray,
+    m: np.ndarray,
+    bonus: np.ndarray,
+    base: np.ndarray,
+    slack: np.ndarray,
+    acc_from: int,
+    t: int,
+    margin: float,
+) -> tuple[int, int]:  # pragma: no cover - compiled by numba
+    """Exact ``argmax_x (mu_t(x) + bonus_t(x))`` evaluating only the arms that can win.
+
+    Upper bound.  Write the estimate as :math:`\\check\\mu_t(x) = \\sum_{k<t}
+    \\min\\{c_t(x), u^{(t)}_k(x)\\} f_k` with :math:`c_t = M_t/t` and
+    :math:`u^{(t)}_k = p_x(z_k) / \\sum_{j<t} p_{x_j}(z_k)`.  Both factors are non-increasing
+    in ``t``: :math:`u_k` because the mixture only gains non-negative terms, and
+    :math:`c_t = (S_t^{-\\epsilon} / \\log(1/\\delta_t))^{1/(1+\\epsilon)}` because
+    :math:`S_t(x)` and :math:`\\log(1/\\delta_t)` are non-decreasing.  So a term's value at
+    any time bounds all its later values, and with ``base[x]`` the exact estimate at the
+    last evaluation of ``x`` and ``slack[x]`` the sum of the newer terms (each taken at the
+    first step it was seen),
+
+    .. math::
+
+        \\check\\mu_t(x) \\le \\mathrm{base}(x) + \\mathrm{slack}(x).
+
+    Arms are evaluated exactly (:func:`tbh_arm_estimate`, the same function as the full
+    index, so the values are bitwise those of :func:`tbh_index_arms`) in decreasing order
+    of the bound until the next bound, inflated by ``1 + margin`` to cover rounding
+    (``margin = 1e-9`` against a rounding error ``<= t 2^-53``), is strictly below the best
+    exact index; ties go to the smallest arm index like ``numpy.argmax``.
+
+    ``base``, ``slack`` are updated in place (terms ``acc_from <= k < t`` are added to the
+    slack first).  Returns ``(best arm, number of arms evaluated)``.
+    """
+    n_arms = dens_t.shape[0]
+    if acc_from < t:
+        for x in range(n_arms):
+            mx = m[x]
+            row = dens_t[x]
+            add = 0.0
+            for k in range(acc_from, t):
+                add += min(row[k] * inv[k], mx) * f[k]
+            slack[x] += add / t
+    ub = np.empty(n_arms)
+    for x in range(n_arms):
+        ub[x] = (base[x] + slack[x] + bonus[x]) * (1.0 + margin)
+    order = np.argsort(-ub)
+    best = -np.inf
+    best_arm = -1
+    n_eval = 0
+    for i in range(n_arms):
+        x = order[i]
+        if ub[x] < best:
+            break
+        mu = tbh_arm_estimate(dens_t[x], inv, f, m[x], t)
+        base[x] = mu
+        slack[x] = 0.0
+        n_eval += 1
+        b = mu + bonus[x]
+        if b > best or (b == best and x < best_arm) or best_arm < 0:
+            best = b
+            best_arm = x
+    return best_arm, n_eval

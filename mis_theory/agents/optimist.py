@@ -36,8 +36,14 @@ public code's mistakes, ``docs/DESIGN.md``).
 Implementation (both agents): the scaled density matrix ``dens[k, x] = p_x(z_k) e^{-c_k}``
 (``c_k`` the log-density of the behaviour that generated ``z_k``) is filled one sample at a
 time (``O(K)`` per step), the unnormalised mixture ``phi_sum[k] = t Phi_t(z_k) e^{-c_k}`` is
-updated incrementally (``O(t)`` per step) and the index is computed by the fused numba kernel
-of :mod:`mis_theory.agents._kernels` (``O(K t)`` per step, memory ``O(K T)``).
+updated incrementally (``O(t)`` per step) and the index is computed by the numba kernels of
+:mod:`mis_theory.agents._kernels` (``O(K t)`` per step, memory ``O(K T)``).  OPTIMIST stores
+the matrix arm-major (one contiguous row per arm) and :meth:`Optimist.select` finds the
+maximiser by branch and bound, evaluating only the arms whose upper bound on the index
+reaches the best exact index (:func:`mis_theory.agents._kernels.optimist_select_lazy`;
+exactly ``argmax(indices())``, about a fifth of the ``K t`` terms on the seed's LQG): the
+kernel reads memory at the L2/L3 bandwidth, so reading fewer terms is what makes it faster.
+OPTIMIST2 keeps the sample-major layout (its grid changes, its columns are copied).
 """
 
 from __future__ import annotations
@@ -54,8 +60,12 @@ from mis_theory.agents._kernels import (
     add_behaviour_column,
     diag_gaussian_row,
     index_terms,
+    masked_weights_factor,
     optimist_index,
+    optimist_select_lazy,
     tbh_index,
+    tbh_index_arms,
+    tbh_index_arms_parallel,
     tbh_index_parallel,
 )
 from mis_theory.agents.base import Agent
@@ -76,6 +86,7 @@ __all__ = ["Optimist", "Optimist2", "diagonal_batch"]
 
 _MAX_LOG_RATIO = 700.0  # exp(700) is still finite in float64
 _CHUNK = 256  # grid points per block when computing new density columns
+_BOUND_MARGIN = 1e-9  # relative inflation of the branch-and-bound upper bounds (rounding)
 
 
 def diagonal_batch(means: ArrayLike, variances: ArrayLike) -> GaussianBatch:
@@ -266,11 +277,24 @@ class Optimist(Agent):
         self._neg_div = -self._div
         self._log_s = np.full(k, -np.inf)
         self.counts = np.zeros(k, dtype=np.int64)
-        self._state = _IndexState(horizon, k, arms.dim)
+        # sample-indexed arrays (phi_sum, f, scale, thetas); the densities are arm-major
+        self._state = _IndexState(horizon, 0, arms.dim)
+        self._dens_t = np.empty((k, self._state.capacity))
+        self._inv = np.empty(self._state.capacity)
         self._log_l = _ScheduleTable(lambda t: log_inv_delta_discrete(t, k, self.delta))
         self._c_f = self.f_inf * C_DEV_LOWER
         self._cache_t = -1
         self._cache_idx: np.ndarray | None = None
+        # branch-and-bound state of select() (see optimist_select_lazy)
+        self._terms_t = -1
+        self._terms: tuple[np.ndarray, np.ndarray] | None = None
+        self._inv_t = -1
+        self._bb_base = np.full(k, np.inf)
+        self._bb_slack = np.zeros(k)
+        self._bb_from = 0
+        self._sel_t = -1
+        self._sel_arm = -1
+        self.n_evaluated = 0  # arm estimates computed by select() (diagnostics)
         # diagonal fast path for the density row (constants taken from the GaussianBatch)
         self._row = np.empty(k)
         if arms.is_diagonal:
@@ -317,9 +341,32 @@ class Optimist(Agent):
         t = self.t
         if t == 0:
             return np.zeros(self.n_arms)
-        m, _ = self.thresholds_and_bonuses()
-        s = self._state
-        return tbh_index(s.dens[:t], s.phi_sum[:t], s.f[:t], m, t, parallel=self.parallel)
+        m, _ = self._step_terms()
+        return self._all_estimates(m)
+
+    def density_columns(self) -> np.ndarray:
+        """Scaled densities ``p_x(z_k) e^{-c_k}``, shape ``(t, K)`` (sample-major copy)."""
+        return self._dens_t[:, : self.t].T.copy()
+
+    def _step_terms(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(M_t, bonus_t)`` of all arms from the numba kernel (cached per step)."""
+        t = self.t
+        if self._terms_t != t or self._terms is None:
+            self._terms = index_terms(self._log_s, t, self._log_l(t), self.eps, self._c_f)
+            self._terms_t = t
+        return self._terms
+
+    def _weights(self) -> np.ndarray:
+        """``t / phi_sum[k]`` (``0`` where ``f[k] = 0``), ``k < t``, cached per step."""
+        t = self.t
+        if self._inv_t != t:
+            masked_weights_factor(self._state.phi_sum, self._state.f, t, self._inv)
+            self._inv_t = t
+        return self._inv
+
+    def _all_estimates(self, m: np.ndarray) -> np.ndarray:
+        kern = tbh_index_arms_parallel if self.parallel else tbh_index_arms
+        return kern(self._dens_t, self._weights(), self._state.f, m, self.t)
 
     def mixture_density(self) -> np.ndarray:
         r"""Log of :math:`\Phi_t(z_k)` at every past sample ``k < t`` (for checks)."""
@@ -336,26 +383,48 @@ class Optimist(Agent):
         if t == 0:
             idx = np.full(self.n_arms, np.inf)
         else:
-            s = self._state
-            idx = _fused_index(
-                s.dens,
-                s.phi_sum,
-                s.f,
-                self._log_s,
-                t,
-                self._log_l(t),
-                self.eps,
-                self._c_f,
-                self.parallel,
-            )
+            m, bonus = self._step_terms()
+            mu = self._all_estimates(m)
+            idx = mu + bonus
+            # every arm is now exact: reset the branch-and-bound state
+            self._bb_base[:] = mu
+            self._bb_slack[:] = 0.0
+            self._bb_from = t
         self._cache_t, self._cache_idx = t, idx
         return idx.copy()
 
     def select(self) -> int:
-        """Initial arm at ``t = 0``, then the first maximiser of the index."""
-        if self.t == 0:
+        """Initial arm at ``t = 0``, then the first maximiser of the index.
+
+        The maximiser is found by branch and bound (:func:`optimist_select_lazy`): arms whose
+        upper bound on the index is below the best exact index are not evaluated, and the
+        evaluated ones use the same kernel as :meth:`indices`, so the result is exactly
+        ``argmax(indices())`` (about 20 of 100 arms are evaluated per step on the seed's LQG).
+        """
+        t = self.t
+        if t == 0:
             return self.initial_arm
-        return int(np.argmax(self.indices()))
+        if self._cache_t == t and self._cache_idx is not None:
+            return int(np.argmax(self._cache_idx))
+        if self._sel_t == t:
+            return self._sel_arm
+        m, bonus = self._step_terms()
+        arm, n_eval = optimist_select_lazy(
+            self._dens_t,
+            self._weights(),
+            self._state.f,
+            m,
+            bonus,
+            self._bb_base,
+            self._bb_slack,
+            self._bb_from,
+            t,
+            _BOUND_MARGIN,
+        )
+        self._bb_from = t
+        self.n_evaluated += n_eval
+        self._sel_t, self._sel_arm = t, int(arm)
+        return self._sel_arm
 
     def update(self, arm: int, theta: ArrayLike, payoff: float) -> None:
         """Add sample ``theta ~ p_arm`` with payoff ``f(theta)``.
@@ -369,14 +438,20 @@ class Optimist(Agent):
         p = _check_payoff(payoff, self.f_inf)
         t = self.t
         s = self._state
-        s.ensure(t)
+        if t >= s.capacity:
+            s.ensure(t)
+            grown = np.empty((self.n_arms, s.capacity))
+            grown[:, :t] = self._dens_t[:, :t]
+            self._dens_t = grown
+            self._inv = np.empty(s.capacity)
+            self._inv_t = -1
         log_row = self._log_density_row(th)
         c = float(log_row[arm])
         row = _scaled_row(log_row, c)
-        # mixture at past samples: add the new behaviour's density (O(t))
-        add_behaviour_column(s.phi_sum, s.dens, arm, t)
+        # mixture at past samples: add the new behaviour's density (O(t), contiguous)
+        s.phi_sum[:t] += self._dens_t[arm, :t]
         self.counts[arm] += 1
-        s.dens[t] = row
+        self._dens_t[:, t] = row
         s.phi_sum[t] = float(self.counts @ row)
         s.f[t] = p
         s.scale[t] = c

@@ -242,3 +242,79 @@ def test_validation():
         agent.update(3, np.array([0.0]), 0.5)
     with pytest.raises(ValueError, match="theta"):
         agent.update(0, np.array([0.0, 1.0]), 0.5)
+
+
+def _lazy_vs_full(arms, T, seed):
+    """Run ``lazy`` on select() only and ``full`` on indices() with the same samples."""
+    f_inf = 2.0
+    lazy = Optimist(arms, f_inf=f_inf, delta=0.2, horizon=16)
+    full = Optimist(arms, f_inf=f_inf, delta=0.2, horizon=16)
+    rng = np.random.default_rng(seed)
+    for _ in range(T):
+        arm = lazy.select()
+        if full.t:
+            idx = full.indices()
+            assert arm == int(np.argmax(idx))
+        theta = arms.sample_member(arm, rng)
+        pay = _payoff(theta, rng)
+        lazy.update(arm, theta, pay)
+        full.update(arm, theta, pay)
+    # after lazy selections the full index is still bitwise the one of a fresh computation
+    assert np.array_equal(lazy.indices(), full.indices())
+    return lazy
+
+
+def test_branch_and_bound_select_equals_argmax_of_full_index():
+    """select() (branch and bound) returns argmax(indices()) at every step and prunes.
+
+    The bound is exact in real arithmetic (estimates are sums of non-increasing terms), so
+    any disagreement is a bug, not a rounding event; the pruning assertion detects a bound
+    that never prunes (at most half of the K t arm evaluations are allowed; about 15-25 %
+    are used).
+    """
+    K, T = 40, 600
+    arms = diagonal_batch(np.linspace(-1.0, 1.0, K)[:, None], np.full((K, 1), 0.15**2))
+    lazy = _lazy_vs_full(arms, T, seed=4)
+    assert lazy.n_evaluated < 0.5 * K * (T - 1)
+
+
+def test_branch_and_bound_select_breaks_ties_like_argmax():
+    """Duplicated arms have equal indices: the smallest index wins, as in numpy.argmax."""
+    means = np.repeat(np.linspace(-1.0, 1.0, 6), 2)[:, None]
+    arms = diagonal_batch(means, np.full((12, 1), 0.3**2))
+    lazy = _lazy_vs_full(arms, 150, seed=9)
+    assert np.all(lazy.history[1:] % 2 == 0)  # always the first of each duplicated pair
+
+
+def test_arm_major_parallel_kernel_bitwise_equals_serial():
+    from mis_theory.agents._kernels import (
+        masked_weights_factor,
+        tbh_index_arms,
+        tbh_index_arms_parallel,
+    )
+
+    rng = np.random.default_rng(3)
+    T, K = 300, 70
+    dens = rng.random((T, K))
+    phi = rng.random(T) * K + 1.0
+    f = rng.random(T)
+    f[::7] = 0.0
+    m = rng.uniform(0.5, 3.0, K)
+    m[::5] = np.inf
+    dens_t = np.ascontiguousarray(dens.T)
+    inv = np.empty(T)
+    n_threads = numba.get_num_threads()
+    for t in (1, 17, T):
+        masked_weights_factor(phi, f, t, inv)
+        a = tbh_index_arms(dens_t, inv, f, m, t)
+        b = tbh_index_arms_parallel(dens_t, inv, f, m, t)
+        assert np.array_equal(a, b)
+        numba.set_num_threads(1)
+        try:
+            c = tbh_index_arms_parallel(dens_t, inv, f, m, t)
+        finally:
+            numba.set_num_threads(n_threads)
+        assert np.array_equal(a, c)
+        w = dens[:t] * (t / phi[:t])[:, None]
+        ref = np.mean(np.minimum(w, m[None, :]) * f[:t, None], axis=0)
+        np.testing.assert_allclose(a, ref, rtol=1e-13)
