@@ -12,7 +12,7 @@ Arms (seed Section 5.2):
   :func:`mis_theory.bounds.hyperpolicy_std_box`, :math:`c = 0.95\sqrt{\alpha/(\alpha-1)}`, so
   that every pairwise :math:`d_{1+\epsilon}` is finite (Assumption 4.4.1). The seed's box
   :math:`[\sigma_0, 2\sigma_0]` violates it at :math:`\epsilon = 1` (erratum
-  ``sec-5.1.2-std-ratio``: at ratio 2, :math:`d_2 = \infty`).
+  ``sec-5.1.2-std-condition``: at ratio 2, :math:`d_2 = \infty`).
 
 The task is :meth:`mis_theory.tasks.lqg.LQG.seed_1d` (Table 5.1) with payoffs in [0, 1] from
 the affine map of the true return range (erratum ``eq-5.7-payoff-normalisation``; the seed's
