@@ -865,12 +865,21 @@ def _s443(budget: Budget) -> CheckResult:
         for n in (2, 3, 10, 71)
         for k in (2, 3, 5)
     }
+    # the scalar (exact integer) path too, at random t up to 1e30 (beyond int64/float53)
+    rng = budget.rng("scalar")
+    n_scalar = budget.n(300, 50)
+    for _ in range(n_scalar):
+        t_s = int(10 ** rng.uniform(0, 30)) + 1
+        kap = [2, 3, 5, Fraction(5, 2)][int(rng.integers(0, 4))]
+        if int(bounds.tau_schedule(t_s, kap)) != _ceil_root_exact(t_s, Fraction(kap)):
+            worst_tau += 1
     ok = p1 and p2 and worst_tau == 0 and worst_delta < 1e-12 and all(perfect.values())
     return CheckResult(
         "symbolic",
         "holds" if ok else "fails",
         f"sympy: delta_t (1 + c^d) = 6 delta/(pi^2 t^2) for any c: {p1}; sum = {S}: {p2}; "
-        f"bounds.tau_schedule vs exact integer ceil-root (t<={T}, 6 kappas): {worst_tau} "
+        f"bounds.tau_schedule vs exact integer ceil-root (t<={T}, 6 kappas; {n_scalar} scalar t "
+        f"up to 1e30): {worst_tau} "
         f"mismatches, perfect powers exact: {all(perfect.values())}; bounds.delta_discretized "
         f"max rel err {worst_delta:.1e}",
         details={"tau_mismatches": worst_tau, "delta_rel_err": worst_delta, "perfect": perfect},
