@@ -39,6 +39,8 @@ __all__ = [
     "tbh_index_arms",
     "tbh_index_arms_parallel",
     "optimist_select_lazy",
+    "optimist_add_sample",
+    "logaddexp_scalar",
 ]
 
 _BLOCK = 32  # arms per parallel task
@@ -231,6 +233,15 @@ def diag_gaussian_row(
 # arm, so that one arm's estimate reads ``t`` contiguous values and can be evaluated alone
 # (branch-and-bound selection below).
 # ------------------------------------------------------------------------------------------
+@njit(cache=True, fastmath=False, inline="always")
+def _masked_weights(phi_sum, f, t, out):  # pragma: no cover - compiled by numba
+    for k in range(t):
+        if f[k] == 0.0:
+            out[k] = 0.0
+        else:
+            out[k] = t / phi_sum[k]
+
+
 @njit(cache=True, fastmath=False)
 def masked_weights_factor(
     phi_sum: np.ndarray, f: np.ndarray, t: int, out: np.ndarray
@@ -359,3 +370,70 @@ def optimist_select_lazy(
             best = b
             best_arm = x
     return best_arm, n_eval
+
+
+_LOGE2 = 0.6931471805599453  # log(2), as numpy's npy_logaddexp
+
+
+@njit(cache=True, fastmath=False)
+def logaddexp_scalar(a: float, b: float) -> float:  # pragma: no cover - compiled by numba
+    """``log(exp(a) + exp(b))`` with numpy's ``logaddexp`` algorithm (``-inf`` safe)."""
+    if a == b:
+        return a + _LOGE2
+    d = a - b
+    if d > 0.0:
+        return a + np.log1p(np.exp(-d))
+    return b + np.log1p(np.exp(d))
+
+
+@njit(cache=True, fastmath=False)
+def optimist_add_sample(
+    dens_t: np.ndarray,
+    phi_sum: np.ndarray,
+    f: np.ndarray,
+    scale: np.ndarray,
+    counts: np.ndarray,
+    log_s: np.ndarray,
+    neg_div_row: np.ndarray,
+    log_row: np.ndarray,
+    arm: int,
+    t: int,
+    payoff: float,
+    inv: np.ndarray,
+    max_log_ratio: float,
+) -> float:  # pragma: no cover - compiled by numba
+    """Add sample ``t`` (drawn from ``arm``, log-densities ``log_row``) to the OPTIMIST state.
+
+    In order: ``dens_t[:, t] = exp(log_row - log_row[arm])``; ``phi_sum[k] += dens_t[arm, k]``
+    (``k < t``); ``counts[arm] += 1``; ``phi_sum[t] = sum_x counts[x] dens_t[x, t]``;
+    ``f[t], scale[t]``; ``log_s[x] = logaddexp(log_s[x], neg_div_row[x])``; and the weights
+    ``inv`` of :func:`masked_weights_factor` for ``t + 1`` samples.  Returns ``-inf`` on
+    success; if a scaled density ``exp(log_row - log_row[arm])`` would exceed
+    ``exp(max_log_ratio)`` (or ``log_row`` holds a NaN) it returns the offending log-ratio and
+    changes nothing.
+    """
+    n_arms = dens_t.shape[0]
+    c = log_row[arm]
+    top = -np.inf
+    for x in range(n_arms):
+        r = log_row[x] - c
+        if not r <= max_log_ratio:
+            return r if r == r else np.inf
+        if r > top:
+            top = r
+    for x in range(n_arms):
+        dens_t[x, t] = np.exp(log_row[x] - c)
+    row = dens_t[arm]
+    for k in range(t):
+        phi_sum[k] += row[k]
+    counts[arm] += 1.0
+    acc = 0.0
+    for x in range(n_arms):
+        acc += counts[x] * dens_t[x, t]
+    phi_sum[t] = acc
+    f[t] = payoff
+    scale[t] = c
+    for x in range(n_arms):
+        log_s[x] = logaddexp_scalar(log_s[x], neg_div_row[x])
+    _masked_weights(phi_sum, f, t + 1, inv)
+    return -np.inf

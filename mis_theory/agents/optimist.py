@@ -61,6 +61,7 @@ from mis_theory.agents._kernels import (
     diag_gaussian_row,
     index_terms,
     masked_weights_factor,
+    optimist_add_sample,
     optimist_index,
     optimist_select_lazy,
     tbh_index,
@@ -275,8 +276,11 @@ class Optimist(Agent):
         # D[x, j] = D_{1+eps}(p_x || p_j), exact (seed eq. (5.4), corrected in renyi.py)
         self._div = renyi_divergence_matrix(arms, arms, self.alpha)
         self._neg_div = -self._div
+        # row ``arm`` = -D(p_x || p_arm) for all x (contiguous for the update kernel)
+        self._neg_div_t = np.ascontiguousarray(self._neg_div.T)
         self._log_s = np.full(k, -np.inf)
         self.counts = np.zeros(k, dtype=np.int64)
+        self._counts_f = np.zeros(k)  # the same counts as float64 (exact integers)
         # sample-indexed arrays (phi_sum, f, scale, thetas); the densities are arm-major
         self._state = _IndexState(horizon, 0, arms.dim)
         self._dens_t = np.empty((k, self._state.capacity))
@@ -297,12 +301,31 @@ class Optimist(Agent):
         self.n_evaluated = 0  # arm estimates computed by select() (diagnostics)
         # diagonal fast path for the density row (constants taken from the GaussianBatch)
         self._row = np.empty(k)
+        self._dim = arms.dim
         if arms.is_diagonal:
             self._means = np.ascontiguousarray(arms.means, dtype=np.float64)
             self._inv_var = np.ascontiguousarray(1.0 / arms.variances)
             self._log_norm = -0.5 * (np.asarray(arms.logdets) + arms.dim * math.log(2 * math.pi))
+            # the same values GaussianBatch.sample_member computes at every call
+            self._stds = np.sqrt(np.asarray(arms.variances, dtype=np.float64))
         else:
             self._means = None
+
+    def sample_theta(self, arm: int, rng: np.random.Generator) -> np.ndarray:
+        """One draw from ``p_arm``, the same draw as ``arms.sample_member(arm, rng)``."""
+        if self._means is None:
+            return super().sample_theta(arm, rng)
+        arm = self._check_arm(arm)
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+        z = rng.standard_normal(self._dim)
+        return self._means[arm] + z * self._stds[arm]
+
+    def arm_parameters(self, arm: int) -> tuple[np.ndarray, np.ndarray]:
+        if self._means is None:
+            return super().arm_parameters(arm)
+        arm = self._check_arm(arm)
+        return self._means[arm].copy(), self._stds[arm].copy()
 
     def _log_density_row(self, theta: np.ndarray) -> np.ndarray:
         """``log p_x(theta)`` for all arms (numba for diagonal arms, else ``logpdf``)."""
@@ -432,9 +455,17 @@ class Optimist(Agent):
         Cost ``O(K + t)``: one density row, the divergence sums and the mixture values.
         """
         arm = self._check_arm(arm)
-        th = check_finite_array(theta, "theta").reshape(-1)
-        if th.size != self.arms.dim:
-            raise ValueError(f"theta must have {self.arms.dim} entries, got {th.size}")
+        if (
+            type(theta) is np.ndarray
+            and theta.dtype == np.float64
+            and theta.shape == (self._dim,)
+            and math.isfinite(float(theta.sum()))
+        ):
+            th = theta  # fast path: a finite float64 vector of the right size
+        else:
+            th = check_finite_array(theta, "theta").reshape(-1)
+            if th.size != self._dim:
+                raise ValueError(f"theta must have {self._dim} entries, got {th.size}")
         p = _check_payoff(payoff, self.f_inf)
         t = self.t
         s = self._state
@@ -444,20 +475,33 @@ class Optimist(Agent):
             grown[:, :t] = self._dens_t[:, :t]
             self._dens_t = grown
             self._inv = np.empty(s.capacity)
-            self._inv_t = -1
         log_row = self._log_density_row(th)
-        c = float(log_row[arm])
-        row = _scaled_row(log_row, c)
-        # mixture at past samples: add the new behaviour's density (O(t), contiguous)
-        s.phi_sum[:t] += self._dens_t[arm, :t]
+        # one fused kernel: density column, mixture values (O(t), contiguous), counts,
+        # payoff, divergence sums S(x) += exp(-D(p_x || p_arm)) in log space (O(K)) and the
+        # weights t / phi_sum of the next step
+        bad = optimist_add_sample(
+            self._dens_t,
+            s.phi_sum,
+            s.f,
+            s.scale,
+            self._counts_f,
+            self._log_s,
+            self._neg_div_t[arm],
+            log_row,
+            arm,
+            t,
+            p,
+            self._inv,
+            _MAX_LOG_RATIO,
+        )
+        if bad != -math.inf:
+            raise FloatingPointError(
+                f"a density ratio p_x(z)/p_behaviour(z) = exp({bad:.1f}) overflows float64; the "
+                "sample lies implausibly far in the tail of its own behaviour"
+            )
         self.counts[arm] += 1
-        self._dens_t[:, t] = row
-        s.phi_sum[t] = float(self.counts @ row)
-        s.f[t] = p
-        s.scale[t] = c
         s.thetas[t] = th
-        # divergence sums S(x) += exp(-D(p_x || p_arm)), in log space (O(K))
-        np.logaddexp(self._log_s, self._neg_div[:, arm], out=self._log_s)
+        self._inv_t = t + 1
         self._record(arm, p)
 
 

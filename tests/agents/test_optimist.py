@@ -318,3 +318,35 @@ def test_arm_major_parallel_kernel_bitwise_equals_serial():
         w = dens[:t] * (t / phi[:t])[:, None]
         ref = np.mean(np.minimum(w, m[None, :]) * f[:t, None], axis=0)
         np.testing.assert_allclose(a, ref, rtol=1e-13)
+
+
+def test_logaddexp_scalar_matches_numpy():
+    from mis_theory.agents._kernels import logaddexp_scalar
+
+    vals = [-np.inf, -800.0, -3.5, -1e-300, 0.0, 2.25, 700.0]
+    for a in vals:
+        for b in vals:
+            assert logaddexp_scalar(a, b) == np.logaddexp(a, b)
+
+
+def test_update_fast_path_and_fallbacks():
+    """float64 vectors take the fused path; lists, ints and (1, d) arrays give the same state;
+    a sample implausibly far in the tail raises without changing the agent."""
+    arms = diagonal_batch(np.array([[-0.5], [0.0], [0.5]]), np.full((3, 1), 0.04))
+    a = Optimist(arms, f_inf=1.0, horizon=2)
+    b = Optimist(arms, f_inf=1.0, horizon=2)
+    for theta, pay in [(0.1, 0.5), (-0.3, 0.2), (0.4, 0.9)]:
+        a.update(1, np.array([theta]), pay)
+        b.update(1, [[theta]], pay)
+    assert np.array_equal(a.indices(), b.indices())
+    before = a.indices()
+    with pytest.raises(FloatingPointError, match="overflows"):
+        a.update(0, np.array([60.0]), 0.5)  # p_2 / p_0 = exp(1500) at theta = 60
+    assert a.t == 3
+    assert np.array_equal(a.indices(), before)
+    a.update(2, np.array([0.2]), 0.3)  # the failed update left nothing behind
+    b.update(2, np.array([0.2]), 0.3)
+    assert np.array_equal(a.indices(), b.indices())
+    assert a.select() == b.select()
+    with pytest.raises(ValueError, match="theta"):
+        a.update(0, np.array([np.nan]), 0.5)
