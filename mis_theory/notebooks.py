@@ -84,8 +84,9 @@ def execute_notebook(path: Path, *, timeout: int = 600, parameters: dict | None 
     if parameters:
         src = "\n".join(f"{k} = {v!r}" for k, v in parameters.items())
         nb.cells.insert(0, nbformat.v4.new_code_cell(src))
+    # The kernel must draw inline (figures become outputs), whatever MPLBACKEND the caller has.
     env_backend = os.environ.get("MPLBACKEND")
-    os.environ["MPLBACKEND"] = "Agg"
+    os.environ["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"
     try:
         with _interpreter_first_on_path():
             client = NotebookClient(

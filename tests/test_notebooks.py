@@ -47,3 +47,18 @@ def test_notebook_executes(path, tmp_path):
     assert code, "notebook has no code cells"
     errors = [o for c in code for o in c.get("outputs", []) if o.get("output_type") == "error"]
     assert not errors
+
+
+@pytest.mark.notebooks
+def test_figures_are_rendered_inline(monkeypatch):
+    """plt.show() in a notebook must produce image outputs even if the caller set MPLBACKEND=Agg."""
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    nb = execute_notebook(NOTEBOOK_DIR / "01_renyi_gaussians.ipynb", timeout=300)
+    images = [
+        o
+        for c in nb.cells
+        if c.cell_type == "code"
+        for o in c.get("outputs", [])
+        if "image/png" in o.get("data", {})
+    ]
+    assert len(images) >= 4
