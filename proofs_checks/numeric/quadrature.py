@@ -488,7 +488,19 @@ def renyi_quad(p: Mixture, q: Mixture, alpha: float) -> float:
         z, wq = gl_rule(lo, hi, (), _n_panels(lo, hi, smin))
         lp = p.logpdf(z)
         return float(np.sum(wq * np.exp(lp) * (lp - q.logpdf(z))))
-    return log_renyi_integral(p, q, alpha) / (alpha - 1.0)
+    u = alpha - 1.0
+    if abs(u) < 1e-3:
+        # Near alpha = 1, log(int p^a q^(1-a)) / (a - 1) cancels catastrophically; write the
+        # integral as 1 + int p expm1(u (log p - log q)) and use log1p / u instead.
+        if alpha > 1 and tail_coefficient(p, q, alpha) <= 0:
+            return math.inf
+        lo, hi, smin = _base_range(p, q)
+        lo, hi = integration_range([p.logpdf], lo, hi)
+        z, wq = gl_rule(lo, hi, (), _n_panels(lo, hi, smin))
+        lp = p.logpdf(z)
+        excess = float(np.sum(wq * np.exp(lp) * np.expm1(u * (lp - q.logpdf(z)))))
+        return math.log1p(excess) / u
+    return log_renyi_integral(p, q, alpha) / u
 
 
 def exp_renyi_quad(p: Mixture, q: Mixture, alpha: float) -> float:

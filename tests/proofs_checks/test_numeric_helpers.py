@@ -246,3 +246,14 @@ def test_tightness_summary():
     assert t == {"n": 3, "n_nonfinite": 1, "min": 1.0, "median": 2.0, "max": 4.0}
     assert "median 2" in format_tightness(t)
     assert "no finite" in format_tightness(tightness([math.inf]))
+
+
+def test_renyi_quad_continuous_at_alpha_one():
+    """The reference stays accurate for alpha within 1e-16..1e-3 of 1 (no cancellation)."""
+    from mis_theory import Gaussian, renyi_divergence
+    from proofs_checks.numeric.quadrature import gauss1d, renyi_quad
+
+    p, q = gauss1d(0.3, 0.8), gauss1d(-0.5, 1.2)
+    for a in (1.0, 1.0 + 2e-16, 1.0 + 1e-9, 1.0 - 1e-7, 1.0 + 5e-4, 1.002):
+        ref = renyi_divergence(Gaussian(0.3, 0.64), Gaussian(-0.5, 1.44), a)
+        assert abs(renyi_quad(p, q, a) - ref) < 1e-9
