@@ -57,17 +57,13 @@ from numpy.typing import ArrayLike
 
 from mis_theory._validation import check_finite_array, check_positive, check_probability
 from mis_theory.agents._kernels import (
-    add_behaviour_column,
     diag_gaussian_row,
     index_terms,
     masked_weights_factor,
     optimist_add_sample,
-    optimist_index,
     optimist_select_lazy,
-    tbh_index,
     tbh_index_arms,
     tbh_index_arms_parallel,
-    tbh_index_parallel,
 )
 from mis_theory.agents.base import Agent
 from mis_theory.bounds import (
@@ -143,23 +139,6 @@ class _ScheduleTable:
         return float(self._table[t - 1])
 
 
-def _fused_index(
-    dens: np.ndarray,
-    phi_sum: np.ndarray,
-    f: np.ndarray,
-    log_s: np.ndarray,
-    t: int,
-    log_inv_delta: float,
-    eps: float,
-    c_f: float,
-    parallel: bool,
-) -> np.ndarray:
-    if parallel:
-        m, bonus = index_terms(log_s, t, log_inv_delta, eps, c_f)
-        return tbh_index_parallel(dens, phi_sum, f, m, t) + bonus
-    return optimist_index(dens, phi_sum, f, log_s, t, log_inv_delta, eps, c_f)
-
-
 class _IndexState:
     """Shared storage of the scaled density matrix, mixture sums and payoffs."""
 
@@ -217,7 +196,85 @@ def _index_terms(
     return m, bonus
 
 
-class Optimist(Agent):
+class _ArmMajorIndex:
+    """Index machinery shared by both agents: arm-major densities and lazy selection.
+
+    The host class provides ``t``, ``eps``, ``parallel``, ``_state`` (``phi_sum``, ``f``),
+    ``_dens_t`` (``(K, capacity)`` arm-major scaled densities of the candidate arms),
+    ``_log_s`` (``(K,)`` log divergence sums), ``_log_l`` and ``_c_f``.
+    """
+
+    def _init_lazy(self, n_arms: int) -> None:
+        self._inv = np.empty(self._state.capacity)
+        self._inv_t = -1
+        self._terms_t = -1
+        self._terms: tuple[np.ndarray, np.ndarray] | None = None
+        self._cache_t = -1
+        self._cache_idx: np.ndarray | None = None
+        # branch-and-bound state of select() (see optimist_select_lazy)
+        self._bb_base = np.full(n_arms, np.inf)
+        self._bb_slack = np.zeros(n_arms)
+        self._bb_from = 0
+        self._sel_t = -1
+        self._sel_arm = -1
+        self.n_evaluated = 0  # arm estimates computed by select() (diagnostics)
+
+    def _step_terms(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(M_t, bonus_t)`` of all arms from the numba kernel (cached per step)."""
+        t = self.t
+        if self._terms_t != t or self._terms is None:
+            self._terms = index_terms(self._log_s, t, self._log_l(t), self.eps, self._c_f)
+            self._terms_t = t
+        return self._terms
+
+    def _weights(self) -> np.ndarray:
+        """``t / phi_sum[k]`` (``0`` where ``f[k] = 0``), ``k < t``, cached per step."""
+        t = self.t
+        if self._inv_t != t:
+            masked_weights_factor(self._state.phi_sum, self._state.f, t, self._inv)
+            self._inv_t = t
+        return self._inv
+
+    def _all_estimates(self, m: np.ndarray) -> np.ndarray:
+        kern = tbh_index_arms_parallel if self.parallel else tbh_index_arms
+        return kern(self._dens_t, self._weights(), self._state.f, m, self.t)
+
+    def _full_index(self) -> np.ndarray:
+        """Exact index of every arm; resets the branch-and-bound state (all arms exact)."""
+        m, bonus = self._step_terms()
+        mu = self._all_estimates(m)
+        self._bb_base[:] = mu
+        self._bb_slack[:] = 0.0
+        self._bb_from = self.t
+        return mu + bonus
+
+    def _lazy_select(self) -> int:
+        """``argmax(indices())`` by branch and bound (:func:`optimist_select_lazy`)."""
+        t = self.t
+        if self._cache_t == t and self._cache_idx is not None:
+            return int(np.argmax(self._cache_idx))
+        if self._sel_t == t:
+            return self._sel_arm
+        m, bonus = self._step_terms()
+        arm, n_eval = optimist_select_lazy(
+            self._dens_t,
+            self._weights(),
+            self._state.f,
+            m,
+            bonus,
+            self._bb_base,
+            self._bb_slack,
+            self._bb_from,
+            t,
+            _BOUND_MARGIN,
+        )
+        self._bb_from = t
+        self.n_evaluated += n_eval
+        self._sel_t, self._sel_arm = t, int(arm)
+        return self._sel_arm
+
+
+class Optimist(_ArmMajorIndex, Agent):
     r"""OPTIMIST on a finite set of Gaussian hyperpolicies (seed Algorithm 4.1).
 
     Parameters
@@ -284,21 +341,9 @@ class Optimist(Agent):
         # sample-indexed arrays (phi_sum, f, scale, thetas); the densities are arm-major
         self._state = _IndexState(horizon, 0, arms.dim)
         self._dens_t = np.empty((k, self._state.capacity))
-        self._inv = np.empty(self._state.capacity)
         self._log_l = _ScheduleTable(lambda t: log_inv_delta_discrete(t, k, self.delta))
         self._c_f = self.f_inf * C_DEV_LOWER
-        self._cache_t = -1
-        self._cache_idx: np.ndarray | None = None
-        # branch-and-bound state of select() (see optimist_select_lazy)
-        self._terms_t = -1
-        self._terms: tuple[np.ndarray, np.ndarray] | None = None
-        self._inv_t = -1
-        self._bb_base = np.full(k, np.inf)
-        self._bb_slack = np.zeros(k)
-        self._bb_from = 0
-        self._sel_t = -1
-        self._sel_arm = -1
-        self.n_evaluated = 0  # arm estimates computed by select() (diagnostics)
+        self._init_lazy(k)
         # diagonal fast path for the density row (constants taken from the GaussianBatch)
         self._row = np.empty(k)
         self._dim = arms.dim
@@ -371,26 +416,6 @@ class Optimist(Agent):
         """Scaled densities ``p_x(z_k) e^{-c_k}``, shape ``(t, K)`` (sample-major copy)."""
         return self._dens_t[:, : self.t].T.copy()
 
-    def _step_terms(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(M_t, bonus_t)`` of all arms from the numba kernel (cached per step)."""
-        t = self.t
-        if self._terms_t != t or self._terms is None:
-            self._terms = index_terms(self._log_s, t, self._log_l(t), self.eps, self._c_f)
-            self._terms_t = t
-        return self._terms
-
-    def _weights(self) -> np.ndarray:
-        """``t / phi_sum[k]`` (``0`` where ``f[k] = 0``), ``k < t``, cached per step."""
-        t = self.t
-        if self._inv_t != t:
-            masked_weights_factor(self._state.phi_sum, self._state.f, t, self._inv)
-            self._inv_t = t
-        return self._inv
-
-    def _all_estimates(self, m: np.ndarray) -> np.ndarray:
-        kern = tbh_index_arms_parallel if self.parallel else tbh_index_arms
-        return kern(self._dens_t, self._weights(), self._state.f, m, self.t)
-
     def mixture_density(self) -> np.ndarray:
         r"""Log of :math:`\Phi_t(z_k)` at every past sample ``k < t`` (for checks)."""
         t = self.t
@@ -403,16 +428,7 @@ class Optimist(Agent):
         t = self.t
         if self._cache_t == t and self._cache_idx is not None:
             return self._cache_idx.copy()
-        if t == 0:
-            idx = np.full(self.n_arms, np.inf)
-        else:
-            m, bonus = self._step_terms()
-            mu = self._all_estimates(m)
-            idx = mu + bonus
-            # every arm is now exact: reset the branch-and-bound state
-            self._bb_base[:] = mu
-            self._bb_slack[:] = 0.0
-            self._bb_from = t
+        idx = np.full(self.n_arms, np.inf) if t == 0 else self._full_index()
         self._cache_t, self._cache_idx = t, idx
         return idx.copy()
 
@@ -424,30 +440,9 @@ class Optimist(Agent):
         evaluated ones use the same kernel as :meth:`indices`, so the result is exactly
         ``argmax(indices())`` (about 20 of 100 arms are evaluated per step on the seed's LQG).
         """
-        t = self.t
-        if t == 0:
+        if self.t == 0:
             return self.initial_arm
-        if self._cache_t == t and self._cache_idx is not None:
-            return int(np.argmax(self._cache_idx))
-        if self._sel_t == t:
-            return self._sel_arm
-        m, bonus = self._step_terms()
-        arm, n_eval = optimist_select_lazy(
-            self._dens_t,
-            self._weights(),
-            self._state.f,
-            m,
-            bonus,
-            self._bb_base,
-            self._bb_slack,
-            self._bb_from,
-            t,
-            _BOUND_MARGIN,
-        )
-        self._bb_from = t
-        self.n_evaluated += n_eval
-        self._sel_t, self._sel_arm = t, int(arm)
-        return self._sel_arm
+        return self._lazy_select()
 
     def update(self, arm: int, theta: ArrayLike, payoff: float) -> None:
         """Add sample ``theta ~ p_arm`` with payoff ``f(theta)``.
@@ -531,7 +526,7 @@ def _reappears(key: tuple[Fraction, ...], tau_from: int, tau_to: int) -> bool:
     return False
 
 
-class Optimist2(Agent):
+class Optimist2(_ArmMajorIndex, Agent):
     r"""OPTIMIST2: OPTIMIST over an adaptive cell-centre grid of a box (seed Algorithm 4.2).
 
     The arm space is the box :math:`\mathcal X = \prod_i [lo_i, hi_i] \subset \mathbb R^d`.
@@ -648,13 +643,15 @@ class Optimist2(Agent):
         self._beh_counts: list[int] = []
         self._beh_batch: GaussianBatch | None = None
         self._beh_counts_arr = np.zeros(0)
-        self._state = _IndexState(horizon, 1, self.n_mean)
+        # sample-indexed arrays; densities arm-major: grid block and retained off-grid rows
+        self._state = _IndexState(horizon, 0, self.n_mean)
+        self._dens_t = np.empty((1, self._state.capacity))
+        self._ret_t = np.empty((0, self._state.capacity))
         self._log_l = _ScheduleTable(
             lambda t: log_inv_delta_discretized(t, d, self.kappa, self.delta)
         )
         self._c_f = self.f_inf * C_DEV_LOWER
-        self._cache_t = -1
-        self._cache_idx: np.ndarray | None = None
+        self._init_lazy(1)
         # initial grid: a single point
         if initial_point is None:
             key0: tuple = tuple(Fraction(1, 2) for _ in range(d))
@@ -729,9 +726,10 @@ class Optimist2(Agent):
         grid_keys = [tuple(p) for p in itertools.product(fr, repeat=d)]
         old: dict[tuple, tuple[np.ndarray, int, float]] = {}
         for j, key in enumerate(self._col_keys):
-            old[key] = (s.dens, j, float(self._log_s[j]))
+            old[key] = (self._dens_t, j, float(self._log_s[j]))
         for j, key in enumerate(self._ret_keys):
-            old[key] = (s.ret, j, float(self._log_s_ret[j]))
+            old[key] = (self._ret_t, j, float(self._log_s_ret[j]))
+        old_base, old_slack = self._bb_base, self._bb_slack
         tau_max = int(tau_schedule(max(self.horizon_hint, t), self.kappa))
         grid_set = set(grid_keys)
         ret_keys = [
@@ -740,9 +738,13 @@ class Optimist2(Agent):
             if key not in grid_set and key[0] != "x0" and _reappears(key, tau, tau_max)
         ]
         blocks = []
+        # branch-and-bound state of the new grid: carried for points of the old grid (their
+        # upper bounds stay valid, see optimist_select_lazy), unknown (inf) for the others
+        base = np.full(len(grid_keys), np.inf)
+        slack = np.zeros(len(grid_keys))
         for keys in (grid_keys, ret_keys):
             coords = self._coords(keys) if keys else np.empty((0, d))
-            dens = np.empty((s.capacity, len(keys)))
+            dens = np.empty((len(keys), s.capacity))
             log_s = np.empty(len(keys))
             new_idx = []
             for c, key in enumerate(keys):
@@ -751,8 +753,11 @@ class Optimist2(Agent):
                     new_idx.append(c)
                 else:
                     src, j, ls = hit
-                    dens[:t, c] = src[:t, j]
+                    dens[c, :t] = src[j, :t]
                     log_s[c] = ls
+                    if keys is grid_keys and src is self._dens_t:
+                        base[c] = old_base[j]
+                        slack[c] = old_slack[j]
             if new_idx:
                 idx = np.asarray(new_idx)
                 assert self._beh_batch is not None
@@ -769,7 +774,7 @@ class Optimist2(Agent):
                             f"a density ratio exp({top:.1f}) overflows float64 on the new grid"
                         )
                     np.exp(log_cols, out=log_cols)
-                    dens[:t, sub] = log_cols.T
+                    dens[sub, :t] = log_cols
                     # divergence sums of the new points against all past behaviours
                     div = renyi_divergence_matrix(batch_new, self._beh_batch, self.alpha)
                     log_s[sub] = math.log(t) - log_harmonic_mean_bound(div, w)
@@ -777,7 +782,11 @@ class Optimist2(Agent):
             self.n_reused_columns += len(keys) - len(new_idx)
             blocks.append((keys, coords, dens, log_s))
         (g_keys, g_coords, g_dens, g_log_s), (r_keys, r_coords, r_dens, r_log_s) = blocks
-        s.dens, s.ret = g_dens, r_dens
+        self._dens_t, self._ret_t = g_dens, r_dens
+        self._bb_base, self._bb_slack = base, slack
+        self._terms_t = -1
+        self._sel_t = -1
+        self._cache_t = -1
         self._col_keys, self._col_coords, self._log_s = g_keys, g_coords, g_log_s
         self._ret_keys, self._ret_coords, self._log_s_ret = r_keys, r_coords, r_log_s
         self._cols_batch = self._batch(g_coords)
@@ -825,21 +834,19 @@ class Optimist2(Agent):
         t = self.t
         if t == 0:
             return np.zeros(self._n_grid)
-        m, _ = self.thresholds_and_bonuses()
-        s = self._state
-        k = self._n_grid
-        return tbh_index(s.dens[:t, :k], s.phi_sum[:t], s.f[:t], m, t, parallel=self.parallel)
+        m, _ = self._step_terms()
+        return self._all_estimates(m)
 
     def density_columns(self) -> np.ndarray:
         """Scaled densities ``p_x(z_k) e^{-c_k}`` of the current grid, shape ``(t, K_t)``."""
-        return self._state.dens[: self.t, : self._n_grid].copy()
+        return self._dens_t[: self._n_grid, : self.t].T.copy()
 
     def log_density_columns(self) -> np.ndarray:
         """``log p_x(z_k)`` of the current grid at every past sample, shape ``(t, K_t)``."""
         t = self.t
         s = self._state
         with np.errstate(divide="ignore"):
-            return np.log(s.dens[:t, : self._n_grid]) + s.scale[:t, None]
+            return np.log(self._dens_t[: self._n_grid, :t].T) + s.scale[:t, None]
 
     def mixture_density(self) -> np.ndarray:
         """Log of :math:`\\Phi_t(z_k)` at every past sample ``k < t``."""
@@ -853,28 +860,15 @@ class Optimist2(Agent):
         t = self.t
         if self._cache_t == t and self._cache_idx is not None:
             return self._cache_idx.copy()
-        if t == 0:
-            idx = np.full(self._n_grid, np.inf)
-        else:
-            s = self._state
-            idx = _fused_index(
-                s.dens,
-                s.phi_sum,
-                s.f,
-                self._log_s,
-                t,
-                self._log_l(t),
-                self.eps,
-                self._c_f,
-                self.parallel,
-            )
+        idx = np.full(self._n_grid, np.inf) if t == 0 else self._full_index()
         self._cache_t, self._cache_idx = t, idx
         return idx.copy()
 
     def select(self) -> int:
+        """The initial point at ``t = 0``, then ``argmax(indices())`` by branch and bound."""
         if self.t == 0:
             return 0
-        return int(np.argmax(self.indices()))
+        return self._lazy_select()
 
     def update(self, arm: int, theta: ArrayLike, payoff: float) -> None:
         """Add ``theta ~ p_arm`` (``arm`` indexes the current grid) with its payoff."""
@@ -885,16 +879,24 @@ class Optimist2(Agent):
         p = _check_payoff(payoff, self.f_inf)
         t = self.t
         s = self._state
-        s.ensure(t)
+        if t >= s.capacity:
+            s.ensure(t)
+            for name in ("_dens_t", "_ret_t"):
+                old = getattr(self, name)
+                grown = np.empty((old.shape[0], s.capacity))
+                grown[:, :t] = old[:, :t]
+                setattr(self, name, grown)
+            self._inv = np.empty(s.capacity)
+            self._inv_t = -1
         log_row = self._cols_batch.logpdf(th[None, :])[:, 0]
         c = float(log_row[arm])
         row = _scaled_row(log_row, c)
-        add_behaviour_column(s.phi_sum, s.dens, arm, t)
+        s.phi_sum[:t] += self._dens_t[arm, :t]  # the new behaviour's mixture term (O(t))
         key = self._col_keys[arm]
         self._register_behaviour(key, self._col_coords[arm])
         assert self._beh_batch is not None
         log_beh = self._beh_batch.logpdf(th[None, :])[:, 0]
-        s.dens[t] = row
+        self._dens_t[:, t] = row
         s.phi_sum[t] = float(self._beh_counts_arr @ _scaled_row(log_beh, c))
         s.f[t] = p
         s.scale[t] = c
@@ -904,7 +906,7 @@ class Optimist2(Agent):
         np.logaddexp(self._log_s, neg, out=self._log_s)
         if self._ret_batch is not None:
             # retained off-grid points: keep their columns and divergence sums current
-            s.ret[t] = _scaled_row(self._ret_batch.logpdf(th[None, :])[:, 0], c)
+            self._ret_t[:, t] = _scaled_row(self._ret_batch.logpdf(th[None, :])[:, 0], c)
             neg_r = -renyi_divergence_matrix(self._ret_batch, played, self.alpha)[:, 0]
             np.logaddexp(self._log_s_ret, neg_r, out=self._log_s_ret)
         self._record(arm, p)

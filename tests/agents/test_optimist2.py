@@ -160,3 +160,35 @@ def test_custom_initial_point_then_cell_centres():
     np.testing.assert_allclose(agent.log_density_columns(), log_p.T, rtol=0, atol=1e-14)
     with pytest.raises(ValueError, match="initial_point"):
         Optimist2([-1.0], [1.0], f_inf=1.0, fixed_std=0.2, initial_point=[1.5])
+
+
+@pytest.mark.parametrize(
+    ("lo", "hi", "kappa", "fixed_std"),
+    [
+        (np.array([-1.0, -1.0]), np.array([1.0, 0.5]), 2, 0.3),
+        (np.array([-1.0, math.log(0.3)]), np.array([1.0, math.log(0.3) + 0.3]), 2, None),
+    ],
+)
+def test_branch_and_bound_select_equals_argmax_of_full_index(lo, hi, kappa, fixed_std):
+    """select() (branch and bound, bounds carried across regrids) == argmax(indices()).
+
+    ``lazy`` only calls select(); ``full`` receives the same samples and computes the whole
+    index.  The bound is exact in real arithmetic, so any disagreement is a bug; the pruning
+    assertion detects a bound that never prunes (at most 60 % of the K_t evaluations).
+    """
+    kw = dict(f_inf=1.0, kappa=kappa, fixed_std=fixed_std, horizon=16)
+    lazy, full = Optimist2(lo, hi, **kw), Optimist2(lo, hi, **kw)
+    rng = np.random.default_rng(21)
+    possible = 0
+    for _ in range(400):
+        arm = lazy.select()
+        if full.t:
+            assert arm == int(np.argmax(full.indices()))
+            possible += full.n_arms
+        theta = lazy.sample_theta(arm, rng)
+        pay = _payoff(theta, rng)
+        lazy.update(arm, theta, pay)
+        full.update(arm, theta, pay)
+    assert lazy.n_regrids == full.n_regrids >= 4
+    assert np.array_equal(lazy.indices(), full.indices())
+    assert lazy.n_evaluated < 0.6 * possible
