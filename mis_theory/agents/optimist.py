@@ -666,6 +666,7 @@ class Optimist2(_ArmMajorIndex, Agent):
         self._col_keys: list[tuple] = [key0]
         self._col_coords = x0
         self._cols_batch = self._batch(x0)
+        self._set_row_constants()
         self._log_s = np.full(1, -np.inf)
         self._ret_keys: list[tuple] = []
         self._ret_coords = np.empty((0, d))
@@ -791,11 +792,46 @@ class Optimist2(_ArmMajorIndex, Agent):
         self._ret_keys, self._ret_coords, self._log_s_ret = r_keys, r_coords, r_log_s
         self._cols_batch = self._batch(g_coords)
         self._ret_batch = self._batch(r_coords) if r_keys else None
+        self._set_row_constants()
         self._n_grid = len(g_keys)
         self._tau = tau
         self.arms = self._cols_batch
         self.n_arms = self._n_grid
         self.n_regrids += 1
+
+    def _set_row_constants(self) -> None:
+        """Per-grid constants of the numba density rows; clears the divergence-column cache."""
+        self._row_consts = []
+        for coords in (self._col_coords, getattr(self, "_ret_coords", np.empty((0, self.dim)))):
+            mean, var = self._mean_var(coords) if coords.shape[0] else (coords, coords)
+            mean = np.ascontiguousarray(mean, dtype=np.float64)
+            var = np.ascontiguousarray(var, dtype=np.float64)
+            log_norm = -0.5 * (np.sum(np.log(var), axis=1) + mean.shape[1] * math.log(2 * math.pi))
+            self._row_consts.append((mean, 1.0 / var, log_norm, np.empty(mean.shape[0])))
+        # played grid arm -> (-D(p_x || p_arm) for the grid, the same for the retained points)
+        self._neg_div_cache: dict[int, tuple[np.ndarray, np.ndarray | None]] = {}
+
+    def _log_rows(self, th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``log p_x(theta)`` of the grid points and of the retained points (numba)."""
+        out = []
+        for mean, inv_var, log_norm, row in self._row_consts:
+            if mean.shape[0]:
+                diag_gaussian_row(mean, inv_var, log_norm, th, row)
+            out.append(row)
+        return out[0], out[1]
+
+    def _neg_div_columns(self, arm: int) -> tuple[np.ndarray, np.ndarray | None]:
+        """``-D(p_x || p_arm)`` for the grid and the retained points (cached per grid)."""
+        hit = self._neg_div_cache.get(arm)
+        if hit is None:
+            played = self._batch(self._col_coords[arm : arm + 1])
+            neg = -renyi_divergence_matrix(self._cols_batch, played, self.alpha)[:, 0]
+            neg_r = None
+            if self._ret_batch is not None:
+                neg_r = -renyi_divergence_matrix(self._ret_batch, played, self.alpha)[:, 0]
+            hit = (neg, neg_r)
+            self._neg_div_cache[arm] = hit
+        return hit
 
     def _register_behaviour(self, key: tuple, coords: np.ndarray) -> None:
         j = self._beh_index.get(key)
@@ -888,7 +924,7 @@ class Optimist2(_ArmMajorIndex, Agent):
                 setattr(self, name, grown)
             self._inv = np.empty(s.capacity)
             self._inv_t = -1
-        log_row = self._cols_batch.logpdf(th[None, :])[:, 0]
+        log_row, log_row_ret = self._log_rows(th)
         c = float(log_row[arm])
         row = _scaled_row(log_row, c)
         s.phi_sum[:t] += self._dens_t[arm, :t]  # the new behaviour's mixture term (O(t))
@@ -901,13 +937,11 @@ class Optimist2(_ArmMajorIndex, Agent):
         s.f[t] = p
         s.scale[t] = c
         s.thetas[t] = th
-        played = self._batch(self._col_coords[arm : arm + 1])
-        neg = -renyi_divergence_matrix(self._cols_batch, played, self.alpha)[:, 0]
+        neg, neg_r = self._neg_div_columns(arm)
         np.logaddexp(self._log_s, neg, out=self._log_s)
-        if self._ret_batch is not None:
+        if neg_r is not None:
             # retained off-grid points: keep their columns and divergence sums current
-            self._ret_t[:, t] = _scaled_row(self._ret_batch.logpdf(th[None, :])[:, 0], c)
-            neg_r = -renyi_divergence_matrix(self._ret_batch, played, self.alpha)[:, 0]
+            self._ret_t[:, t] = _scaled_row(log_row_ret, c)
             np.logaddexp(self._log_s_ret, neg_r, out=self._log_s_ret)
         self._record(arm, p)
         tau = int(tau_schedule(t + 1, self.kappa))
