@@ -123,7 +123,9 @@ def _baseline(budget: Budget) -> CheckResult:
             "z": zs,
         },
         seed_says="(b*)_j = E[(sum_h grad_theta log pi)^2 R] / E[(sum_h grad_theta log pi)^2] "
-        "(and the same in Algorithm 2.3, line 6): no index j, so every b_j is the scalar (2.32)",
+        "(and the same in Algorithm 2.3, line 6): no index j; read as the squared norm (the only "
+        "scalar reading) every b_j is the scalar baseline (2.32), read element-wise the right "
+        "side is an m-vector for every j",
         correct="(b*)_j = E[(sum_h d/dtheta_j log pi)^2 R] / E[(sum_h d/dtheta_j log pi)^2] "
         "(Peters and Schaal, 2008), the minimiser of Var[g_j (R - b_j)]",
     )
@@ -207,8 +209,8 @@ def _hoo_select(budget: Budget) -> CheckResult:
     snip, prov = verified_snippets(["hoo-rule", "hoo-inf"])
     depth = 10
     n_nodes = 2 ** (depth + 1) - 1
-    T = budget.n(1600, 800)
-    runs = budget.n(4, 2)
+    T = min(budget.n(1600, 800), 2000)  # <= 2047 nodes of the depth-10 tree
+    runs = min(budget.n(4, 2), 12)
     # printed rule: every node of S_t has B = +inf, so all of them maximise
     ties_at = {t: n_nodes - t for t in (1, 10, 100)}
     slopes_hoo, slopes_printed, avg_hoo, avg_printed = [], [], [], []
@@ -315,7 +317,7 @@ def _mc_cost(budget: Budget) -> CheckResult:
     gym_is_01 = max(abs(cc - 0.1) for cc in coef) < 1e-6
     # (ii) achievable returns
     g = 15 if budget.scale >= 1 else 7
-    m = budget.n(200, 50)
+    m = min(budget.n(200, 50), 400)
     rng = budget.rng("mc")
     (lo1, hi1), (lo2, hi2) = SEED_MEAN_BOX
     g1, g2 = np.meshgrid(np.linspace(lo1, hi1, g), np.linspace(lo2, hi2, g))
@@ -537,7 +539,7 @@ def _ess(budget: Budget) -> CheckResult:
     cross = sp.expand(2 * sum(w[i] * w[j] for i in range(4) for j in range(i + 1, 4)))
     proved = sp.simplify(gap - cross) == 0
     rng = budget.rng("ess")
-    reps = budget.n(40, 20)
+    reps = min(budget.n(40, 20), 100)
     ts = (100, 1000, 10_000, 100_000)
     med: dict[float, list[float]] = {}
     max_over_t = 0.0

@@ -136,12 +136,12 @@ def _a01_text(budget: Budget) -> CheckResult:
     # In the printed constraint the summand phi_ij does not depend on the summation index k
     # and the free index l does not appear on the left: the printed form is ill-formed.
     ill_formed = (
-        "phi_{ij} = \\zeta_l" in snip["a01-phi"].replace("\\phi", "phi")
-        and "psi_{ij} = \\beta_k" in snip["a01-psi"].replace("\\psi", "psi")
-        and "_{i=1}^n" in snip["a01-proof-nm"]
-        and "(f \\| g)" in snip["a01-fg"]
-        and "\\beta_j" in snip["t511-betaj"]
-        and "_{k=1}^L" in snip["t511-sumL"]
+        r"\phi_{ij} = \zeta_l" in snip["a01-phi"]
+        and r"\psi_{ij} = \beta_k" in snip["a01-psi"]
+        and r"\sum_{i=1}^n \sum_{j=1}^m" in snip["a01-proof-nm"]
+        and r"d_\alpha(f \| g)" in snip["a01-fg"]
+        and r"\beta_j^{1-\alpha}" in snip["t511-betaj"]
+        and r"\sum_{k=1}^L" in snip["t511-sumL"]
     )
     alpha = 2.0
     zeta, pm, ps = [0.4, 0.6], [-0.5, 1.0], [0.6, 0.8]
@@ -170,7 +170,7 @@ def _a01_text(budget: Budget) -> CheckResult:
 
     rhs_D = float(logsumexp(terms[mask])) / (alpha - 1)
     true_D = renyi_quad(mix1d(zeta, pm, ps), mix1d(beta, qm, qs), alpha)
-    # the same bound with the product parameters phi = psi-free choice zeta_l beta_k
+    # the same bound at the feasible product point phi_lk = psi_lk = zeta_l beta_k
     prod = np.outer(zeta, beta)
     rhs_prod = float(logsumexp(np.log(prod) + (alpha - 1) * D_lk)) / (alpha - 1)
     ok = cons < 1e-7 and true_D <= rhs_D + 1e-6 and abs(rhs_D - vb.D) < 1e-4 * max(1, abs(vb.D))
@@ -181,7 +181,7 @@ def _a01_text(budget: Budget) -> CheckResult:
         f"printed: sum_k phi_ij = zeta_l, sum_l psi_ij = beta_k, proof over i<=n, j<=m, (A.69) in "
         f"f/g, Thm 5.1.1 proof beta_j and sum_(k=1)^L ({prov}); corrected lemma, alpha=2, L=2, "
         f"K=3 1-D mixtures: true D2 = {true_D:.5f} (quadrature) <= bound at library phi/psi "
-        f"{rhs_D:.5f} (library D {vb.D:.5f}; product phi=psi=zeta_l beta_k: {rhs_prod:.5f}); "
+        f"{rhs_D:.5f} (library D {vb.D:.5f}; at phi=psi=zeta_l beta_k: {rhs_prod:.5f}); "
         f"constraint residual {cons:.1e}",
         details={
             "true_D": true_D,
@@ -416,8 +416,8 @@ def _adaptive(budget: Budget) -> CheckResult:
         first = next((t for t in range(T_dep) if sa[t] != sb[t]), None)
         differ.append(first)
     dependent = any(d is not None for d in differ)
-    T = budget.n(300, 60)
-    runs = budget.n(6, 2)
+    T = min(budget.n(300, 60), 600)
+    runs = min(budget.n(6, 2), 10)
     viol = tot = 0
     for r in range(runs):
         _, v, n_ = run(None, int(budget.rng("run", r).integers(2**31)), T, True)
