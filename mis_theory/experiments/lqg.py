@@ -840,7 +840,7 @@ def validate_optimist2_run(
     with :math:`\beta_s` from the harmonic-mean bound over the distinct hyper-policies played
     so far and :math:`\delta_s` of Thm 4.4.3; :math:`\sum_i h_i/\tau_s` bounds the
     :math:`\ell_1` distance from any point of the box to its nearest cell centre
-    (the seed's :math:`LDd/\tau_t`, erratum ``grid-voxel-side`` for why cell centres).
+    (the seed's :math:`LDd/\tau_t`, erratum ``thm-4.4.2-grid-spacing`` for why cell centres).
     """
     from mis_theory.agents.optimist import diagonal_batch
     from mis_theory.bounds import (
