@@ -2,7 +2,7 @@ r"""OPTIMIST (seed Algorithm 4.1) and OPTIMIST2 (seed Algorithm 4.2).
 
 Both agents play Gaussian hyperpolicies ``p_x = N(mu_x, diag(sigma_x^2))`` and rank them by the
 index of seed eq. (4.9), with the estimator of seed eq. (4.8) written correctly
-(erratum ``eq-4.8-optimist-estimator``) and the bonus evaluated at the *candidate* arm
+(erratum ``eq-4.8-estimator``) and the bonus evaluated at the *candidate* arm
 (erratum ``eq-4.9-bonus-arm``):
 
 .. math::
@@ -533,7 +533,7 @@ class Optimist2(_ArmMajorIndex, Agent):
     At step ``t`` the box is discretised into :math:`\tau_t^d` cells with
     :math:`\tau_t = \lceil t^{1/\kappa}\rceil` (exact integer root,
     :func:`mis_theory.bounds.tau_schedule`) and the candidate arms are the *cell centres*
-    (erratum ``grid-voxel-side``: the :math:`L D d / \tau_t` term of the proof of seed
+    (erratum ``thm-4.4.2-grid-spacing``: the :math:`L D d / \tau_t` term of the proof of seed
     Theorem 4.4.3 needs every point of the box within half a cell side of a grid point;
     a vertex grid with the corners has spacing :math:`2D/(\tau_t-1)` and is undefined for
     :math:`\tau_t = 1`).  The confidence schedule is the one of seed Theorem 4.4.3,
@@ -545,7 +545,7 @@ class Optimist2(_ArmMajorIndex, Agent):
     (seed Section 5.2.2).  The log-std box must keep every divergence finite: for all
     :math:`\sigma_P, \sigma_Q` in the box, :math:`\sigma_P^2 < \frac{\alpha}{\alpha-1}\sigma_Q^2`,
     i.e. :math:`e^{hi_\rho - lo_\rho} <` ``max_std_ratio(alpha)`` (erratum
-    ``sec-5.1.2-std-ratio``: the seed says "not larger than twice", which gives
+    ``sec-5.1.2-std-condition``: the seed says "not larger than twice", which gives
     :math:`d_2 = \infty` at the boundary).
 
     When the grid refines only the density columns of points not held already are computed
