@@ -17,6 +17,8 @@ from proofs_checks.registry import all_claims
 ROOT = Path(__file__).resolve().parents[2]
 PREFIXES = ("eq", "sec", "lemma", "thm", "tab", "table", "fig", "asm", "alg", "cor", "remark")
 ID_RE = re.compile(r"`((?:" + "|".join(PREFIXES) + r")-[A-Za-z0-9][A-Za-z0-9.:_-]*)`")
+#: Any backticked token right after the word "erratum" is an id too, whatever its prefix.
+AFTER_ERRATUM_RE = re.compile(r"erratum\s*\(?\s*``?([A-Za-z0-9][A-Za-z0-9.:_-]*)`")
 
 
 def cited_ids(root: Path = ROOT / "mis_theory") -> dict[str, list[str]]:
@@ -24,7 +26,7 @@ def cited_ids(root: Path = ROOT / "mis_theory") -> dict[str, list[str]]:
     out: dict[str, list[str]] = {}
     for path in sorted(root.rglob("*.py")):
         text = path.read_text(encoding="utf-8")
-        for m in ID_RE.finditer(text):
+        for m in list(ID_RE.finditer(text)) + list(AFTER_ERRATUM_RE.finditer(text)):
             cid = m.group(1).rstrip(".:-_")
             rel = str(path.relative_to(ROOT))
             files = out.setdefault(cid, [])
@@ -39,6 +41,14 @@ def test_pattern_finds_ids():
     assert [m.group(1) for m in ID_RE.finditer(text)] == [
         "eq-5.4-gaussian-renyi",
         "sec-5.3-action-cost",
+    ]
+
+
+def test_pattern_after_erratum_catches_any_prefix():
+    text = "(erratum ``grid-voxel-side``: ...) and erratum `eq-4.9-bonus-arm`"
+    assert [m.group(1) for m in AFTER_ERRATUM_RE.finditer(text)] == [
+        "grid-voxel-side",
+        "eq-4.9-bonus-arm",
     ]
 
 
