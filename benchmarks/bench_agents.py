@@ -29,12 +29,35 @@ sqrt(2)), kappa = 3.  OPTIMIST2 d = 4: a 2-state, 1-action clipped LQG (A = I, B
 Q = 0.9 I, R = 0.9, same gamma, H, noise and boxes), gains in [-1, 0.5]^2 and log-stds in
 [log 0.15, log 0.2]^2, kappa = 4 (tau = 9, 6561 grid points at the end).
 
-Measured (2-core Intel Xeon VM shared with other jobs, load average 6-11, numba 0.68,
-seed 0; serial kernel): OPTIMIST 2.0-2.8 s (target 3 s; cold numba compilation of all
-kernels about 9 s, cache load about 0.5-1 s), GP-UCB 0.43-0.68 s (target 10 s), UCB1
-0.18-0.34 s (target 1 s), OPTIMIST2 d = 2 9.6-11.8 s (target 30 s), OPTIMIST2 d = 4
-123-185 s, peak RSS 616 MB (target 10 min); ``--quick`` d = 4 (T = 1500) about 9 s.
-The index kernel is vectorised (AVX2) and memory-bandwidth bound (about 0.3-0.6 G terms/s).
+Measured (2-core Intel Xeon VM shared with other jobs, numba 0.68, seed 0; serial kernels;
+"load" = 1-minute load average):
+
+* OPTIMIST K = 100: 0.25-0.36 s (before: 2.0-2.8 s at load 6-11; 0.70-1.21 s at load 3-4),
+  0.58-0.63 s with 4 extra busy processes (before: 2.0-2.2 s); target 3 s.
+* OPTIMIST2 d = 2, kappa = 3: 0.85-0.90 s (before 3.1-3.7 s at load 3-4, 9.6-11.8 s at
+  load 6-11); target 30 s.
+* OPTIMIST2 d = 4, kappa = 4: 10.2-16.1 s (before 44.6 s at load 4, 123-185 s at load 6-11);
+  target 10 min.
+* GP-UCB 0.22 s, UCB1 0.14 s (unchanged; before 0.43-0.68 s and 0.18-0.34 s at load 6-11);
+  targets 10 s and 1 s.
+
+(before = the agents before the branch-and-bound commits; OPTIMIST2 d = 4 was 123-185 s at
+load 6-11).  Peak RSS: OPTIMIST 212 MB, OPTIMIST2 d = 4 about 680 MB.  Cold numba
+compilation of all kernels about 8.5 s, cache load 0.2-0.3 s; ``--quick`` d = 4 (T = 1500)
+about 2.5 s (dominated by the 2-state LQG simulation).
+
+Where the time goes (OPTIMIST, phases timed with ``time.perf_counter`` around each call of
+the ``run_agent`` loop, load 3): select 0.11-0.17 s, update 0.06-0.10 s, LQG episode
+simulation 0.04-0.07 s, sampling 0.015 s.  The truncated balance-heuristic sums are
+bandwidth bound, not compute bound: the density matrix (4 MB at T = 5000) exceeds the 2 MB
+L2, and the full sample-major kernel ran at 2.7-4 G terms/s (22-32 GB/s) whatever the
+unrolling.  What made it faster is reading fewer terms: ``select()`` evaluates only the arms
+whose exact upper bound on the index reaches the best exact index (about 20 % of the arm
+sums for OPTIMIST, 7-10 % for OPTIMIST2; see
+:func:`mis_theory.agents._kernels.optimist_select_lazy`), so ``index_terms_per_second``
+(nominal ``sum_t K_t t`` over the wall clock) now exceeds the memory bandwidth.
+``parallel=True`` (``prange``) is not used: on this loaded 2-core machine one parallel call
+of the full index took 3-8 ms against 0.014-0.2 ms serial (threads wait for a free core).
 """
 
 from __future__ import annotations
@@ -67,6 +90,7 @@ def _warm_up() -> float:
         diag_gaussian_row,
         index_terms,
         masked_weights_factor,
+        optimist_add_sample,
         optimist_index,
         optimist_select_lazy,
         tbh_index_arms,
@@ -92,6 +116,8 @@ def _warm_up() -> float:
     tbh_index_arms_parallel(dens_t, inv, f, m, 4)
     optimist_select_lazy(dens_t, inv, f, m, bonus, np.full(3, np.inf), np.zeros(3), 0, 4, 1e-9)
     diag_gaussian_row(np.zeros((3, 1)), np.ones((3, 1)), np.zeros(3), np.zeros(1), np.empty(3))
+    s = np.zeros(3)
+    optimist_add_sample(dens_t, phi, f, phi.copy(), s, s.copy(), s, s, 0, 0, 0.5, inv, 700.0)
     return time.perf_counter() - t0
 
 
