@@ -14,11 +14,23 @@ balance-heuristic weight is then scale free:
 
     \\frac{p_x(z_k)}{\\Phi_t(z_k)} = \\frac{t\\, \\mathrm{dens}[k, x]}{\\mathrm{phi\\_sum}[k]}.
 
-The array is stored sample-major (one contiguous row of all arms per sample), so the loop
-over arms is a unit-stride loop with one independent accumulator per arm: it vectorises
-without re-association (``fastmath=False``), and every arm's sum is accumulated in the same
-order ``k = 0, 1, ..., t-1`` whatever the number of threads, so the result does not depend on
-the thread count.
+Two layouts.
+
+* Sample-major (``tbh_index_serial``, ``tbh_index_parallel``, ``optimist_index``,
+  ``add_behaviour_column``; the reference kernels, no longer used by the agents): one
+  contiguous row of all arms per sample, so the loop over arms is a unit-stride loop with one
+  accumulator per arm; it vectorises without re-association (``fastmath=False``) and every
+  arm's sum is accumulated in the order ``k = 0, 1, ..., t-1`` whatever the thread count.
+* Arm-major (``dens_t[x, k]``, used by :class:`~mis_theory.agents.Optimist` and
+  :class:`~mis_theory.agents.Optimist2`): one contiguous row per arm, so a single arm's
+  estimate reads ``t`` contiguous values (:func:`tbh_arm_estimate`, a SIMD reduction) and
+  :func:`optimist_select_lazy` can evaluate only the arms that can still win.  Every arm is
+  summed by the same compiled function, so results do not depend on the thread count or on
+  which arms are evaluated together.
+
+Measured on the 2-core development VM (L2 2 MB, AVX-512): both full kernels are bound by
+memory bandwidth once the matrix leaves L2 (2.7-5 G terms/s, 22-40 GB/s); unrolling the
+sample loop by 4 or 8 gained < 10 %, so the speed comes from reading fewer terms.
 """
 
 from __future__ import annotations

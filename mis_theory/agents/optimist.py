@@ -298,12 +298,17 @@ class Optimist(_ArmMajorIndex, Agent):
     rng : numpy.random.Generator, optional
         Unused (ties are broken deterministically: smallest index), kept for the contract.
     parallel : bool, default False
-        Use the ``prange`` kernel (bitwise-identical results for any thread count).
+        Use the ``prange`` kernel for the full index (:meth:`indices`, :meth:`estimates`;
+        bitwise-identical results for any thread count).  :meth:`select` is always serial.
+        Off by default: on a loaded 2-core machine one parallel call took 3-8 ms against
+        0.014-0.2 ms serial (the threads wait for a free core).
 
     Notes
     -----
-    Cost per step: ``O(K)`` for the new density row and the divergence sums, ``O(t)`` for
-    the mixture update and ``O(K t)`` for the index; memory ``O(K T)``.
+    Cost per step: ``O(K + t)`` for :meth:`update` (density column, divergence sums, mixture
+    values, weights), ``O(K t)`` for :meth:`indices` and ``O(t)`` per evaluated arm for
+    :meth:`select` (branch and bound: about 20 of 100 arms on the seed's LQG); memory
+    ``O(K T)``.
     """
 
     def __init__(
@@ -572,6 +577,7 @@ class Optimist2(_ArmMajorIndex, Agent):
         Capacity and retention hint (the largest grid considered for keeping cached points).
     rng : numpy.random.Generator, optional
     parallel : bool, default False
+        As in :class:`Optimist` (full index only; :meth:`select` is serial).
     """
 
     def __init__(
