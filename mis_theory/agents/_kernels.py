@@ -53,6 +53,7 @@ __all__ = [
     "optimist_select_lazy",
     "optimist_add_sample",
     "logaddexp_scalar",
+    "diag_gaussian_columns",
 ]
 
 _BLOCK = 32  # arms per parallel task
@@ -449,3 +450,36 @@ def optimist_add_sample(
         log_s[x] = logaddexp_scalar(log_s[x], neg_div_row[x])
     _masked_weights(phi_sum, f, t + 1, inv)
     return -np.inf
+
+
+@njit(cache=True, fastmath=False)
+def diag_gaussian_columns(
+    means: np.ndarray,
+    inv_var: np.ndarray,
+    log_norm: np.ndarray,
+    thetas: np.ndarray,
+    scale: np.ndarray,
+    rows: np.ndarray,
+    t: int,
+    out: np.ndarray,
+) -> float:  # pragma: no cover - compiled by numba
+    """``out[rows[i], k] = exp(log N(z_k; means[i], diag(1/inv_var[i])) - scale[k])``, ``k < t``.
+
+    The arm-major density rows of new points (OPTIMIST2 regrids), with the same Gaussian
+    constants as :func:`diag_gaussian_row`.  Returns the largest exponent; the caller raises
+    if it exceeds the overflow limit.
+    """
+    n, d = means.shape
+    top = -np.inf
+    for i in range(n):
+        dst = out[rows[i]]
+        for k in range(t):
+            q = 0.0
+            for j in range(d):
+                r = thetas[k, j] - means[i, j]
+                q += r * r * inv_var[i, j]
+            e = log_norm[i] - 0.5 * q - scale[k]
+            if e > top:
+                top = e
+            dst[k] = np.exp(e)
+    return top

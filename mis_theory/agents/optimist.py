@@ -57,6 +57,7 @@ from numpy.typing import ArrayLike
 
 from mis_theory._validation import check_finite_array, check_positive, check_probability
 from mis_theory.agents._kernels import (
+    diag_gaussian_columns,
     diag_gaussian_row,
     index_terms,
     masked_weights_factor,
@@ -773,15 +774,14 @@ class Optimist2(_ArmMajorIndex, Agent):
                 for lo in range(0, idx.size, _CHUNK):
                     sub = idx[lo : lo + _CHUNK]
                     batch_new = self._batch(coords[sub])
-                    log_cols = batch_new.logpdf(s.thetas[:t])
-                    log_cols -= s.scale[None, :t]  # (chunk, t)
-                    top = float(np.max(log_cols))
+                    mean, inv_var, log_norm = self._gauss_constants(coords[sub])
+                    top = diag_gaussian_columns(
+                        mean, inv_var, log_norm, s.thetas, s.scale, sub, t, dens
+                    )
                     if top > _MAX_LOG_RATIO:
                         raise FloatingPointError(
                             f"a density ratio exp({top:.1f}) overflows float64 on the new grid"
                         )
-                    np.exp(log_cols, out=log_cols)
-                    dens[sub, :t] = log_cols
                     # divergence sums of the new points against all past behaviours
                     div = renyi_divergence_matrix(batch_new, self._beh_batch, self.alpha)
                     log_s[sub] = math.log(t) - log_harmonic_mean_bound(div, w)
@@ -805,15 +805,23 @@ class Optimist2(_ArmMajorIndex, Agent):
         self.n_arms = self._n_grid
         self.n_regrids += 1
 
+    def _gauss_constants(self, coords: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(means, 1 / variances, log normalisers)`` of the points ``coords`` (numba rows)."""
+        if coords.shape[0] == 0:
+            e = np.empty((0, self.n_mean))
+            return e, e, np.empty(0)
+        mean, var = self._mean_var(coords)
+        mean = np.ascontiguousarray(mean, dtype=np.float64)
+        var = np.ascontiguousarray(var, dtype=np.float64)
+        log_norm = -0.5 * (np.sum(np.log(var), axis=1) + mean.shape[1] * math.log(2 * math.pi))
+        return mean, 1.0 / var, log_norm
+
     def _set_row_constants(self) -> None:
         """Per-grid constants of the numba density rows; clears the divergence-column cache."""
         self._row_consts = []
         for coords in (self._col_coords, getattr(self, "_ret_coords", np.empty((0, self.dim)))):
-            mean, var = self._mean_var(coords) if coords.shape[0] else (coords, coords)
-            mean = np.ascontiguousarray(mean, dtype=np.float64)
-            var = np.ascontiguousarray(var, dtype=np.float64)
-            log_norm = -0.5 * (np.sum(np.log(var), axis=1) + mean.shape[1] * math.log(2 * math.pi))
-            self._row_consts.append((mean, 1.0 / var, log_norm, np.empty(mean.shape[0])))
+            mean, inv_var, log_norm = self._gauss_constants(coords)
+            self._row_consts.append((mean, inv_var, log_norm, np.empty(mean.shape[0])))
         # played grid arm -> (-D(p_x || p_arm) for the grid, the same for the retained points)
         self._neg_div_cache: dict[int, tuple[np.ndarray, np.ndarray | None]] = {}
 
@@ -848,6 +856,10 @@ class Optimist2(_ArmMajorIndex, Agent):
             self._beh_vars.append(np.array(var[0]))
             self._beh_counts.append(1)
             self._beh_batch = diagonal_batch(np.array(self._beh_means), np.array(self._beh_vars))
+            means = np.array(self._beh_means)
+            var = np.array(self._beh_vars)
+            log_norm = -0.5 * (np.sum(np.log(var), axis=1) + means.shape[1] * math.log(2 * math.pi))
+            self._beh_consts = (means, 1.0 / var, log_norm, np.empty(len(self._beh_means)))
         else:
             self._beh_counts[j] += 1
         self._beh_counts_arr = np.asarray(self._beh_counts, dtype=np.float64)
@@ -937,7 +949,8 @@ class Optimist2(_ArmMajorIndex, Agent):
         key = self._col_keys[arm]
         self._register_behaviour(key, self._col_coords[arm])
         assert self._beh_batch is not None
-        log_beh = self._beh_batch.logpdf(th[None, :])[:, 0]
+        b_mean, b_inv_var, b_log_norm, log_beh = self._beh_consts
+        diag_gaussian_row(b_mean, b_inv_var, b_log_norm, th, log_beh)
         self._dens_t[:, t] = row
         s.phi_sum[t] = float(self._beh_counts_arr @ _scaled_row(log_beh, c))
         s.f[t] = p
