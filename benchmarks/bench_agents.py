@@ -32,17 +32,18 @@ Q = 0.9 I, R = 0.9, same gamma, H, noise and boxes), gains in [-1, 0.5]^2 and lo
 Measured (2-core Intel Xeon VM shared with other jobs, numba 0.68, seed 0; serial kernels;
 "load" = 1-minute load average):
 
-* OPTIMIST K = 100: 0.25-0.36 s (before: 2.0-2.8 s at load 6-11; 0.70-1.21 s at load 3-4),
-  0.58-0.63 s with 4 extra busy processes (before: 2.0-2.2 s); target 3 s.
-* OPTIMIST2 d = 2, kappa = 3: 0.85-0.90 s (before 3.1-3.7 s at load 3-4, 9.6-11.8 s at
-  load 6-11); target 30 s.
-* OPTIMIST2 d = 4, kappa = 4: 10.2-16.1 s (before 44.6 s at load 4, 123-185 s at load 6-11);
-  target 10 min.
-* GP-UCB 0.22 s, UCB1 0.14 s (unchanged; before 0.43-0.68 s and 0.18-0.34 s at load 6-11);
-  targets 10 s and 1 s.
+* OPTIMIST K = 100: 0.25-0.36 s (before: 2.0-2.8 s at load 6-11; 0.70-1.21 s at load 3-4);
+  with 4 extra busy processes 0.58-0.74 s (before: 2.0-2.2 s); target 3 s.
+* OPTIMIST2 d = 2, kappa = 3: 0.61-0.69 s at load 1, 1.73 s with 4 busy processes (before
+  3.1-3.7 s at load 3-4, 9.6-11.8 s at load 6-11); target 30 s.
+* OPTIMIST2 d = 4, kappa = 4: 8.2-8.3 s at load 1, 22.7 s with 4 busy processes (before
+  44.6 s at load 4, 123-185 s at load 6-11); target 10 min.  About 4 s of it is the 2-state
+  LQG episode simulation.
+* GP-UCB 0.22 s, UCB1 0.10-0.14 s (unchanged; before 0.43-0.68 s and 0.18-0.34 s at load
+  6-11); targets 10 s and 1 s.
 
 (before = the agents before the branch-and-bound commits; OPTIMIST2 d = 4 was 123-185 s at
-load 6-11).  Peak RSS: OPTIMIST 212 MB, OPTIMIST2 d = 4 about 680 MB.  Cold numba
+load 6-11).  Peak RSS: OPTIMIST 212 MB, OPTIMIST2 d = 2 246 MB, d = 4 636 MB.  Cold numba
 compilation of all kernels about 8.5 s, cache load 0.2-0.3 s; ``--quick`` d = 4 (T = 1500)
 about 2.5 s (dominated by the 2-state LQG simulation).
 
