@@ -607,7 +607,7 @@ def _check_a71_numeric(budget: Budget) -> CheckResult:
     lib = _lib()
     rng = budget.rng("a71")
     n = budget.n(10, minimum=3)
-    worst_opt, worst_cvx = 0.0, 0.0
+    worst_opt, worst_cvx, worst_gain = 0.0, 0.0, 0.0
     for _ in range(n):
         K = int(rng.integers(2, 5))
         a = float(rng.uniform(1.2, 3.5))
@@ -620,24 +620,49 @@ def _check_a71_numeric(budget: Budget) -> CheckResult:
         )
         phi71 = (beta / dk) / np.sum(beta / dk)
 
-        def obj(x: np.ndarray, a: float = a, beta: np.ndarray = beta, dk: np.ndarray = dk) -> float:
-            x = np.abs(x) / np.sum(np.abs(x))
-            return float(np.sum(x**a * beta ** (1 - a) * dk ** (a - 1)))
+        # Independent numerical minimisation of (A.70) over the simplex: softmax coordinates
+        # (no constraints) and the objective scaled by its value at (A.71), so that
+        # coefficients spanning many orders of magnitude stay well conditioned.
+        log_c = (1 - a) * np.log(beta) + (a - 1) * np.log(dk)
+        log_c -= log_c.min()
 
-        res = minimize(obj, np.ones(K) / K, method="SLSQP", options={"ftol": 1e-14, "maxiter": 500})
-        x = np.abs(res.x) / np.sum(np.abs(res.x))
+        def obj(y: np.ndarray, a: float = a, log_c: np.ndarray = log_c) -> float:
+            x = np.exp(y - logsumexp(y))
+            return float(np.sum(np.exp(log_c) * x**a))
+
+        scale = obj(np.log(phi71))
+
+        def scaled(y: np.ndarray, obj=obj, scale: float = scale) -> float:  # noqa: ANN001
+            return obj(y) / scale
+
+        res = minimize(scaled, np.zeros(K), method="BFGS", options={"gtol": 1e-12})
+        x = np.exp(res.x - logsumexp(res.x))
+        # The objective is strictly convex on the simplex, so (A.71) is the minimiser iff no
+        # point has a lower value. Positions are reported but not judged: in flat directions
+        # (alpha near 1, coefficients spanning many decades) BFGS can stop far away in x while
+        # within 1e-9 of the optimal value.
         worst_opt = max(worst_opt, float(np.max(np.abs(x - phi71))))
+        worst_gain = max(worst_gain, 1.0 - float(res.fun))  # > 0 would mean (A.71) is beaten
+        for y in rng.normal(size=(budget.n(20, minimum=5), K)) * 3.0:  # random simplex points
+            worst_gain = max(worst_gain, 1.0 - scaled(y))
         phi_mix = mix1d(beta, means, sds)
         vb = lib.mixture.variational_bound(p.to_library(), phi_mix.to_library(), a)
         worst_cvx = max(worst_cvx, float(np.max(np.abs(np.asarray(vb.phi).ravel() - phi71))))
-    ok = worst_opt <= 1e-4 and worst_cvx <= 1e-4
+    ok = worst_gain <= 1e-9 and worst_cvx <= 1e-4
     return CheckResult(
         "numeric",
         "holds" if ok else "fails",
-        f"{n} random (K, alpha, beta, d_k from quadrature): SLSQP minimiser over the simplex vs "
-        f"(A.71) max abs diff {worst_opt:.2g}; cvxpy phi (mis_theory variational_bound, L=1) vs "
-        f"(A.71) max abs diff {worst_cvx:.2g}",
-        {"max_diff_slsqp": worst_opt, "max_diff_cvxpy": worst_cvx, "cases": n},
+        f"{n} random (K, alpha, beta, d_k from quadrature): BFGS minimiser of (A.70) over the "
+        f"simplex (softmax coordinates) and random simplex points: best relative improvement on "
+        f"the (A.71) value {max(worst_gain, 0.0):.1g} (must be <= 1e-9; BFGS position gap "
+        f"{worst_opt:.2g}); cvxpy phi (mis_theory "
+        f"variational_bound, L=1) vs (A.71) max abs diff {worst_cvx:.2g}",
+        {
+            "max_diff_numerical": worst_opt,
+            "max_relative_improvement": worst_gain,
+            "max_diff_cvxpy": worst_cvx,
+            "cases": n,
+        },
     )
 
 
