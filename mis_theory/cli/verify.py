@@ -50,6 +50,11 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=int, default=2, help="parallel workers (default 2)")
     p.add_argument("--seed", type=int, default=None, help="base seed (default 20261213)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.add_argument(
+        "--progress",
+        action="store_true",
+        help="show the progress bar even when stderr is not a terminal (default: only on a tty)",
+    )
     p.add_argument("--list", action="store_true", help="list the selected claim ids and exit")
     p.add_argument("--quiet", action="store_true", help="print only the summary")
     p.set_defaults(func=run)
@@ -84,7 +89,11 @@ def run(args: argparse.Namespace) -> int:
             print(f"{c.id}\t{c.seed_ref}\t{c.expected}")
         return 0
     report = run_claims(
-        selected, budget=budget, only=args.only, n_jobs=args.jobs, progress=not args.no_progress
+        selected,
+        budget=budget,
+        only=args.only,
+        n_jobs=args.jobs,
+        progress=not args.no_progress and (args.progress or sys.stderr.isatty()),
     )
     to_stdout = args.json_path == "-"
     text_stream = sys.stderr if to_stdout else sys.stdout
