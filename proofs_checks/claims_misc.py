@@ -11,16 +11,14 @@ verbatim (otherwise the check ``fails``).
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable
-from functools import lru_cache
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from proofs_checks.budget import Budget
 from proofs_checks.registry import CheckResult, claim
+from proofs_checks.seed_source import seed_text
 
 __all__ = ["TRANSCRIBED", "seed_text", "verified_snippets"]
 
@@ -69,22 +67,6 @@ TRANSCRIBED: dict[str, str] = {
     "ess-consistent": "it is consistent with the true Rényi divergence only for close enough "
     "target and behavioural policies",
 }
-
-
-@lru_cache(maxsize=1)
-def seed_text() -> str | None:
-    """The seed text, or ``None`` when it is not available on this machine."""
-    cands = []
-    if os.environ.get("MIS_THEORY_SEED"):
-        cands.append(Path(os.environ["MIS_THEORY_SEED"]))
-    here = Path(__file__).resolve()
-    for up in here.parents[:4]:
-        cands.append(up / "shared" / "seed" / "optimist-thesis.txt")
-        cands.append(up.parent / "shared" / "seed" / "optimist-thesis.txt")
-    for c in cands:
-        if c.is_file():
-            return c.read_text(encoding="utf-8")
-    return None
 
 
 def verified_snippets(keys: list[str]) -> tuple[dict[str, str], str]:

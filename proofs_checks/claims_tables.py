@@ -9,15 +9,13 @@ transcription below; when the text is available the transcription is verified ag
 from __future__ import annotations
 
 import math
-import os
 import re
-from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 
 from proofs_checks.budget import Budget
 from proofs_checks.registry import CheckResult, claim
+from proofs_checks.seed_source import seed_text
 from proofs_checks.symbolic import is_zero
 
 __all__: list[str] = ["seed_text", "TRANSCRIBED"]
@@ -49,22 +47,6 @@ TRANSCRIBED: dict[str, str] = {
     "remark-5.3.1": "$r_{301} = 0.99^{300} \\cdot 100.00 = 4.90$",
     "remark-5.3.2": "at final time step $T = 5000$",
 }
-
-
-@lru_cache(maxsize=1)
-def seed_text() -> str | None:
-    """The seed text, or ``None`` when it is not available on this machine."""
-    cands = []
-    if os.environ.get("MIS_THEORY_SEED"):
-        cands.append(Path(os.environ["MIS_THEORY_SEED"]))
-    here = Path(__file__).resolve()
-    for up in here.parents[:4]:
-        cands.append(up / "shared" / "seed" / "optimist-thesis.txt")
-        cands.append(up.parent / "shared" / "seed" / "optimist-thesis.txt")
-    for c in cands:
-        if c.is_file():
-            return c.read_text(encoding="utf-8")
-    return None
 
 
 def _verified(keys: list[str]) -> tuple[dict[str, str], str]:
