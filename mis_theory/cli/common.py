@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["CLIError", "emit_json", "jsonable", "parse_float_list"]
+__all__ = ["CLIError", "emit_json", "jsonable", "parse_agent_list", "parse_float_list"]
 
 
 class CLIError(Exception):
@@ -64,3 +64,18 @@ def parse_float_list(text: str, field: str) -> list[float]:
     if not all(math.isfinite(v) for v in values):
         raise CLIError(f"numbers must be finite, got {text!r}", field)
     return values
+
+
+def parse_agent_list(
+    text: str, allowed: tuple[str, ...] | list[str], field: str = "--agents"
+) -> list[str]:
+    """Parse ``"optimist,ucb1"`` into distinct agent names from ``allowed``, naming ``field``."""
+    agents = [a.strip() for a in str(text).split(",") if a.strip()]
+    if not agents:
+        raise CLIError("give at least one agent", field)
+    bad = [a for a in agents if a not in allowed]
+    if bad:
+        raise CLIError(f"unknown agent(s) {bad}; choose from {', '.join(allowed)}", field)
+    if len(set(agents)) != len(agents):
+        raise CLIError(f"agents must be distinct, got {agents}", field)
+    return agents

@@ -16,7 +16,7 @@ import math
 import sys
 from typing import Any
 
-from mis_theory.cli.common import CLIError, emit_json
+from mis_theory.cli.common import CLIError, emit_json, parse_agent_list
 
 __all__ = ["register", "run"]
 
@@ -80,14 +80,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
 def _check_args(args: argparse.Namespace) -> list[str]:
     from mis_theory.experiments.lqg import AGENT_NAMES
 
-    agents = [a.strip() for a in str(args.agents).split(",") if a.strip()]
-    if not agents:
-        raise CLIError("give at least one agent", "--agents")
-    bad = [a for a in agents if a not in AGENT_NAMES]
-    if bad:
-        raise CLIError(f"unknown agent(s) {bad}; choose from {', '.join(AGENT_NAMES)}", "--agents")
-    if len(set(agents)) != len(agents):
-        raise CLIError(f"agents must be distinct, got {agents}", "--agents")
+    agents = parse_agent_list(args.agents, AGENT_NAMES)
     if args.out is None:
         raise CLIError("an output directory is required (for example --out runs/lqg)", "--out")
     if args.arms < 2:

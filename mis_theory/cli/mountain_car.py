@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from mis_theory.cli.common import CLIError, emit_json
+from mis_theory.cli.common import CLIError, emit_json, parse_agent_list
 
 __all__ = [
     "AGENT_NAMES",
@@ -371,14 +371,7 @@ def add_common_arguments(p: argparse.ArgumentParser, *, horizon: int, runs: int)
 
 
 def check_common(args: argparse.Namespace) -> list[str]:
-    agents = [a.strip() for a in str(args.agents).split(",") if a.strip()]
-    if not agents:
-        raise CLIError("give at least one agent", "--agents")
-    bad = [a for a in agents if a not in AGENT_NAMES]
-    if bad:
-        raise CLIError(f"unknown agent(s) {bad}; choose from {', '.join(AGENT_NAMES)}", "--agents")
-    if len(set(agents)) != len(agents):
-        raise CLIError(f"agents must be distinct, got {agents}", "--agents")
+    agents = parse_agent_list(args.agents, AGENT_NAMES)
     if args.out is None:
         raise CLIError("an output directory is required (for example --out runs/mc)", "--out")
     for field, value, low in (("--horizon", args.horizon, 2), ("--runs", args.runs, 1),
