@@ -274,6 +274,53 @@ class _ArmMajorIndex:
         self._sel_t, self._sel_arm = t, int(arm)
         return self._sel_arm
 
+    # ------------------------------------------------------------ shared read-outs
+    @property
+    def _n_candidates(self) -> int:
+        """Number of candidate arms at this step (the arm set, or the current grid)."""
+        raise NotImplementedError
+
+    def log_renyi_bounds(self) -> np.ndarray:
+        r"""Harmonic-mean bound on :math:`D_{1+\epsilon}(p_x\|\Phi_t)` of every candidate, in nats.
+
+        Equals ``log_harmonic_mean_bound(D[:, played], counts[played] / t)`` (seed
+        Theorem 5.1.1), maintained incrementally as :math:`\log t - \log S_t(x)`.
+        """
+        t, n = self.t, self._n_candidates
+        if t == 0:
+            return np.full(n, np.inf)
+        return math.log(t) - self._log_s[:n]
+
+    def thresholds_and_bonuses(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(M_t(x), bonus_t(x))`` of every candidate at the current step."""
+        t = self.t
+        if t == 0:
+            inf = np.full(self._n_candidates, np.inf)
+            return inf, inf.copy()
+        return _index_terms(self.log_renyi_bounds(), t, self.log_inv_delta(t), self.eps, self.f_inf)
+
+    def estimates(self) -> np.ndarray:
+        r"""Truncated balance-heuristic estimates :math:`\check\mu_t(x)` of every candidate."""
+        if self.t == 0:
+            return np.zeros(self._n_candidates)
+        m, _ = self._step_terms()
+        return self._all_estimates(m)
+
+    def mixture_density(self) -> np.ndarray:
+        r"""Log of :math:`\Phi_t(z_k)` at every past sample ``k < t`` (for checks)."""
+        t = self.t
+        s = self._state
+        return np.log(s.phi_sum[:t]) + s.scale[:t] - math.log(max(t, 1))
+
+    def indices(self) -> np.ndarray:
+        r"""Index :math:`B_t^\epsilon(x, \delta_t)` of every candidate (``inf`` before any data)."""
+        t = self.t
+        if self._cache_t == t and self._cache_idx is not None:
+            return self._cache_idx.copy()
+        idx = np.full(self._n_candidates, np.inf) if t == 0 else self._full_index()
+        self._cache_t, self._cache_idx = t, idx
+        return idx.copy()
+
 
 class Optimist(_ArmMajorIndex, Agent):
     r"""OPTIMIST on a finite set of Gaussian hyperpolicies (seed Algorithm 4.1).
@@ -386,58 +433,20 @@ class Optimist(_ArmMajorIndex, Agent):
         return self._row
 
     # ---------------------------------------------------------------- quantities
+    @property
+    def _n_candidates(self) -> int:
+        return self.n_arms
+
     def log_inv_delta(self, t: int | None = None) -> float:
         """:math:`\\log(1/\\delta_t)` of seed Theorem 4.4.1 at step ``t`` (default: now)."""
         t = self.t if t is None else t
         return float(log_inv_delta_discrete(t, self.n_arms, self.delta))
 
-    def log_renyi_bounds(self) -> np.ndarray:
-        r"""Harmonic-mean bound on :math:`D_{1+\epsilon}(p_x\|\Phi_t)` for every arm, in nats.
-
-        Equals ``log_harmonic_mean_bound(D[:, played], counts[played] / t)`` (seed
-        Theorem 5.1.1), maintained incrementally as :math:`\log t - \log S_t(x)`.
-        """
-        t = self.t
-        if t == 0:
-            return np.full(self.n_arms, np.inf)
-        return math.log(t) - self._log_s
-
-    def thresholds_and_bonuses(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(M_t(x), bonus_t(x))`` for all arms at the current step."""
-        t = self.t
-        if t == 0:
-            inf = np.full(self.n_arms, np.inf)
-            return inf, inf.copy()
-        return _index_terms(self.log_renyi_bounds(), t, self.log_inv_delta(t), self.eps, self.f_inf)
-
-    def estimates(self) -> np.ndarray:
-        r"""Truncated balance-heuristic estimates :math:`\check\mu_t(x)` of all arms."""
-        t = self.t
-        if t == 0:
-            return np.zeros(self.n_arms)
-        m, _ = self._step_terms()
-        return self._all_estimates(m)
-
     def density_columns(self) -> np.ndarray:
         """Scaled densities ``p_x(z_k) e^{-c_k}``, shape ``(t, K)`` (sample-major copy)."""
         return self._dens_t[:, : self.t].T.copy()
 
-    def mixture_density(self) -> np.ndarray:
-        r"""Log of :math:`\Phi_t(z_k)` at every past sample ``k < t`` (for checks)."""
-        t = self.t
-        s = self._state
-        return np.log(s.phi_sum[:t]) + s.scale[:t] - math.log(max(t, 1))
-
     # ---------------------------------------------------------------- contract
-    def indices(self) -> np.ndarray:
-        """Index :math:`B_t^\\epsilon(x, \\delta_t)` of every arm (``inf`` before any data)."""
-        t = self.t
-        if self._cache_t == t and self._cache_idx is not None:
-            return self._cache_idx.copy()
-        idx = np.full(self.n_arms, np.inf) if t == 0 else self._full_index()
-        self._cache_t, self._cache_idx = t, idx
-        return idx.copy()
-
     def select(self) -> int:
         """Initial arm at ``t = 0``, then the first maximiser of the index.
 
@@ -865,31 +874,14 @@ class Optimist2(_ArmMajorIndex, Agent):
         self._beh_counts_arr = np.asarray(self._beh_counts, dtype=np.float64)
 
     # ---------------------------------------------------------------- quantities
+    @property
+    def _n_candidates(self) -> int:
+        return self._n_grid
+
     def log_inv_delta(self, t: int | None = None) -> float:
         """:math:`\\log(1/\\delta_t)` of seed Theorem 4.4.3 at step ``t`` (default: now)."""
         t = self.t if t is None else t
         return float(log_inv_delta_discretized(t, self.dim, self.kappa, self.delta))
-
-    def log_renyi_bounds(self) -> np.ndarray:
-        """Harmonic-mean bound on ``D(p_x || Phi_t)`` for the current grid, in nats."""
-        t = self.t
-        if t == 0:
-            return np.full(self._n_grid, np.inf)
-        return math.log(t) - self._log_s[: self._n_grid]
-
-    def thresholds_and_bonuses(self) -> tuple[np.ndarray, np.ndarray]:
-        t = self.t
-        if t == 0:
-            inf = np.full(self._n_grid, np.inf)
-            return inf, inf.copy()
-        return _index_terms(self.log_renyi_bounds(), t, self.log_inv_delta(t), self.eps, self.f_inf)
-
-    def estimates(self) -> np.ndarray:
-        t = self.t
-        if t == 0:
-            return np.zeros(self._n_grid)
-        m, _ = self._step_terms()
-        return self._all_estimates(m)
 
     def density_columns(self) -> np.ndarray:
         """Scaled densities ``p_x(z_k) e^{-c_k}`` of the current grid, shape ``(t, K_t)``."""
@@ -902,22 +894,7 @@ class Optimist2(_ArmMajorIndex, Agent):
         with np.errstate(divide="ignore"):
             return np.log(self._dens_t[: self._n_grid, :t].T) + s.scale[:t, None]
 
-    def mixture_density(self) -> np.ndarray:
-        """Log of :math:`\\Phi_t(z_k)` at every past sample ``k < t``."""
-        t = self.t
-        s = self._state
-        return np.log(s.phi_sum[:t]) + s.scale[:t] - math.log(max(t, 1))
-
     # ---------------------------------------------------------------- contract
-    def indices(self) -> np.ndarray:
-        """Index of every current grid point (``inf`` before any data)."""
-        t = self.t
-        if self._cache_t == t and self._cache_idx is not None:
-            return self._cache_idx.copy()
-        idx = np.full(self._n_grid, np.inf) if t == 0 else self._full_index()
-        self._cache_t, self._cache_idx = t, idx
-        return idx.copy()
-
     def select(self) -> int:
         """The initial point at ``t = 0``, then ``argmax(indices())`` by branch and bound."""
         if self.t == 0:
