@@ -70,7 +70,8 @@ def execute_notebook(path: Path, *, timeout: int = 600, parameters: dict | None 
     timeout : int
         Seconds allowed per cell.
     parameters : dict, optional
-        Values injected as a first code cell (a "parameters" override, like papermill).
+        Values injected as a code cell right after the cell tagged ``parameters`` (or first),
+        overriding its defaults, like papermill.
 
     Raises
     ------
@@ -83,7 +84,13 @@ def execute_notebook(path: Path, *, timeout: int = 600, parameters: dict | None 
     nb = nbformat.read(str(path), as_version=4)
     if parameters:
         src = "\n".join(f"{k} = {v!r}" for k, v in parameters.items())
-        nb.cells.insert(0, nbformat.v4.new_code_cell(src))
+        tagged = [
+            i
+            for i, c in enumerate(nb.cells)
+            if "parameters" in c.get("metadata", {}).get("tags", [])
+        ]
+        # like papermill: the override goes right after the cell tagged "parameters"
+        nb.cells.insert(tagged[0] + 1 if tagged else 0, nbformat.v4.new_code_cell(src))
     # The kernel must draw inline (figures become outputs), whatever MPLBACKEND the caller has.
     env_backend = os.environ.get("MPLBACKEND")
     os.environ["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"
@@ -110,6 +117,7 @@ def run_notebooks(
     directory: Path | None = None,
     only: str | None = None,
     timeout: int = 600,
+    parameters: dict | None = None,
 ) -> list[NotebookRun]:
     """Execute every notebook; write HTML copies (with figures) to ``out_dir`` if given."""
     runs: list[NotebookRun] = []
@@ -117,7 +125,7 @@ def run_notebooks(
         if only and only not in path.name:
             continue
         t0 = time.perf_counter()
-        nb = execute_notebook(path, timeout=timeout)
+        nb = execute_notebook(path, timeout=timeout, parameters=parameters)
         html_path = None
         if out_dir is not None:
             from nbconvert import HTMLExporter

@@ -62,3 +62,24 @@ def test_figures_are_rendered_inline(monkeypatch):
         if "image/png" in o.get("data", {})
     ]
     assert len(images) >= 4
+
+
+def test_parameters_override_goes_after_the_tagged_cell(tmp_path):
+    import nbformat
+
+    nb = nbformat.v4.new_notebook(
+        cells=[
+            nbformat.v4.new_code_cell("RUNS = 4", metadata={"tags": ["parameters"]}),
+            nbformat.v4.new_code_cell("assert RUNS == 30, RUNS"),
+        ]
+    )
+    path = tmp_path / "p.ipynb"
+    nbformat.write(nb, str(path))
+    out = execute_notebook(path, timeout=120, parameters={"RUNS": 30})
+    assert [c.source for c in out.cells][:2] == ["RUNS = 4", "RUNS = 30"]
+
+
+def test_cli_rejects_bad_param(tmp_path):
+    from mis_theory.cli import main
+
+    assert main(["notebooks", "--out", str(tmp_path), "--param", "RUNS"]) == 2

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import ast
 from pathlib import Path
 
 from mis_theory.cli.common import CLIError, emit_json
@@ -21,6 +22,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--dir", type=Path, default=None, help="folder of .ipynb files")
     p.add_argument("--only", default=None, help="run only notebooks whose name contains this")
     p.add_argument("--timeout", type=int, default=600, help="seconds per cell (default 600)")
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a value of a notebook's 'parameters' cell, e.g. --param RUNS=30 "
+        "--param HORIZON=5000 (the seed's full LQG experiment in 05)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
@@ -34,7 +43,22 @@ def run(args: argparse.Namespace) -> int:
         raise CLIError(str(exc), "dir") from None
     if not paths:
         raise CLIError("no .ipynb files found", "dir")
-    runs = run_notebooks(args.out, directory=args.dir, only=args.only, timeout=args.timeout)
+    params = {}
+    for item in args.param:
+        name, sep, value = item.partition("=")
+        if not sep or not name.isidentifier():
+            raise CLIError(f"expected NAME=VALUE, got {item!r}", "--param")
+        try:
+            params[name] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            raise CLIError(f"{value!r} is not a Python literal", "--param") from None
+    runs = run_notebooks(
+        args.out,
+        directory=args.dir,
+        only=args.only,
+        timeout=args.timeout,
+        parameters=params or None,
+    )
     if args.json:
         emit_json(
             {
