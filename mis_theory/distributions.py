@@ -38,6 +38,14 @@ def _as_mean(mean: ArrayLike, name: str = "mean") -> NDArray[np.float64]:
     return m
 
 
+def _as_points(x: ArrayLike) -> NDArray[np.float64]:
+    """``x`` as a float array, with a TypeError naming ``x`` (not numpy's) for non-numbers."""
+    try:
+        return np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"x must be an array of real numbers (points), got {x!r:.80}") from exc
+
+
 def _validate_cov(cov: ArrayLike, d: int, name: str = "cov") -> tuple[NDArray[np.float64], bool]:
     """Return ``(cov, is_diagonal)`` with ``cov`` either (d,) variances or a (d, d) matrix."""
     c = check_finite_array(cov, name, ndim=(0, 1, 2))
@@ -173,7 +181,7 @@ class Gaussian:
 
     # ------------------------------------------------------------------ densities
     def _points(self, x: ArrayLike) -> NDArray[np.float64]:
-        arr = np.asarray(x, dtype=np.float64)
+        arr = _as_points(x)
         d = self.dim
         if d == 1 and (arr.ndim == 0 or arr.shape[-1] != 1):
             arr = arr[..., None]
@@ -241,7 +249,13 @@ class GaussianMixture:
     __slots__ = ("weights", "components", "_log_weights")
 
     def __init__(self, weights: ArrayLike, components: Sequence[Gaussian]) -> None:
-        comps = list(components)
+        try:
+            comps = list(components)
+        except TypeError:
+            raise TypeError(
+                "components must be a sequence of Gaussian (e.g. [Gaussian(0.0, 1.0)]), got "
+                f"{type(components).__name__}"
+            ) from None
         if len(comps) == 0:
             raise ValueError("components is empty: a mixture needs at least one Gaussian")
         for i, c in enumerate(comps):
@@ -364,7 +378,10 @@ class GaussianBatch:
             if c.shape != (K, d):
                 raise ValueError(f"covs as variances must have shape ({K}, {d}), got {c.shape}")
             if np.any(c <= 0):
-                raise ValueError("covs variances must all be > 0 (positive definite)")
+                raise ValueError(
+                    f"covs variances must all be > 0 (positive definite), got {float(c.min())!r}"
+                    " at least once; a zero variance is a point mass and has no density"
+                )
             self.is_diagonal = True
             self._variances = np.array(c, dtype=np.float64)
             self._logdets = np.sum(np.log(self._variances), axis=1)
@@ -430,7 +447,7 @@ class GaussianBatch:
         -------
         ndarray, shape (K, N)
         """
-        pts = np.asarray(x, dtype=np.float64)
+        pts = _as_points(x)
         d = self.dim
         if pts.ndim == 1 and d == 1:
             pts = pts[:, None]
@@ -461,6 +478,10 @@ class GaussianBatch:
 
     def sample_member(self, k: int, rng: np.random.Generator) -> NDArray[np.float64]:
         """One draw, shape (d,), from member ``k``."""
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)):
+            raise TypeError(f"k must be an integer member index, got {k!r}")
+        if not -self.n <= k < self.n:
+            raise IndexError(f"k = {k} out of range for a batch of {self.n} members")
         rng = check_generator(rng)
         z = rng.standard_normal(self.dim)
         if self._variances is not None:
