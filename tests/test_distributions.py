@@ -62,21 +62,62 @@ def test_validation_errors_name_the_problem(mean, cov, match):
         Gaussian(mean, cov)
 
 
+def _moment_z_scores(s, mean, cov):
+    """z-scores of the sample mean and of the upper-triangle sample covariance entries against
+    the true (mean, cov), with the exact Gaussian standard errors
+    se(mean_i) = sqrt(S_ii / n) and se(S_ij) = sqrt((S_ii S_jj + S_ij^2) / n) (large n)."""
+    n = s.shape[0]
+    z_mean = (s.mean(axis=0) - mean) / np.sqrt(np.diag(cov) / n)
+    iu = np.triu_indices(cov.shape[0])
+    var_s = (np.outer(np.diag(cov), np.diag(cov)) + cov**2) / n
+    z_cov = (np.cov(s.T, ddof=1).reshape(cov.shape)[iu] - cov[iu]) / np.sqrt(var_s[iu])
+    return np.concatenate([z_mean, z_cov])
+
+
 def test_sampling_moments_and_determinism():
-    cov = np.array([[1.0, 0.6], [0.6, 2.0]])
+    """Sample mean and covariance of 2e5 draws within 5 standard errors of the truth.
+
+    Five statistics (2 means, 3 covariance entries), |z| > 5 has probability 5.7e-7 each under
+    the CLT, so the false-alarm probability is < 3e-6. Smallest violation detected with
+    probability >= 0.999: 8.1 standard errors, i.e. a mean bias of 0.026 or a covariance
+    entry off by 0.051 (a transposed Cholesky factor changes cov[0, 0] by 0.64).
+    """
+    cov = np.array([[1.0, 0.8], [0.8, 2.0]])
     g = Gaussian([1.0, -1.0], cov)
     s1 = g.sample(200_000, np.random.default_rng(5))
     s2 = g.sample(200_000, np.random.default_rng(5))
     np.testing.assert_array_equal(s1, s2)
-    # 6 standard errors: false alarm < 1e-8 per coordinate
-    se = np.sqrt(np.diag(cov) / s1.shape[0])
-    assert np.all(np.abs(s1.mean(axis=0) - g.mean) < 6 * se)
-    np.testing.assert_allclose(np.cov(s1.T), cov, atol=0.03)
+    assert np.all(np.abs(_moment_z_scores(s1, g.mean, cov)) < 5.0)
     with pytest.raises(TypeError, match="Generator"):
         g.sample(3, 0)  # type: ignore[arg-type]
 
 
+@pytest.mark.parametrize("member", [0, 1])
+def test_batch_sample_member_moments(member):
+    """``GaussianBatch.sample_member`` (full and diagonal covariance members): 40000 single
+    draws, sample mean and covariance within 5 standard errors (5 statistics, false alarm
+    < 3e-6 under the CLT). Smallest violation detected with probability >= 0.999: 8.1
+    standard errors (a covariance entry off by 0.12 for member 0); drawing with L^T instead
+    of L would put cov[0, 0] at 1.64 instead of 1.0 (90 standard errors)."""
+    means = np.array([[0.5, -1.0], [2.0, 0.0]])
+    covs = np.array([[[1.0, 0.8], [0.8, 2.0]], [[0.3, 0.0], [0.0, 1.5]]])
+    batch = GaussianBatch(means, covs)
+    assert not batch.is_diagonal
+    rng = np.random.default_rng(100 + member)
+    s = np.array([batch.sample_member(member, rng) for _ in range(40_000)])
+    assert np.all(np.abs(_moment_z_scores(s, means[member], covs[member])) < 5.0)
+    diag = GaussianBatch(means, np.array([[0.3, 1.5], [2.0, 0.5]]))
+    rng = np.random.default_rng(200 + member)
+    s = np.array([diag.sample_member(member, rng) for _ in range(40_000)])
+    assert np.all(np.abs(_moment_z_scores(s, means[member], diag.covariance(member))) < 5.0)
+
+
 def test_mixture_logpdf_and_sampling():
+    """Log-density against scipy; sampling: the fraction of draws left of 0.5 (the two
+    components barely overlap there) and the sample mean within 5 standard errors of the
+    exact values (2 statistics, false alarm < 1.2e-6 under the CLT). Smallest violation
+    detected with probability >= 0.999: 8.1 standard errors, i.e. a mean bias of 0.04 or a
+    component weight off by 0.013."""
     comps = [Gaussian(-1.0, 0.25), Gaussian(2.0, 1.0)]
     mix = GaussianMixture([0.3, 0.7], comps)
     x = np.linspace(-4, 5, 11)
@@ -85,7 +126,10 @@ def test_mixture_logpdf_and_sampling():
     s = mix.sample(100_000, np.random.default_rng(1))
     mean = 0.3 * -1 + 0.7 * 2
     var = 0.3 * (0.25 + 1) + 0.7 * (1 + 4) - mean**2
-    assert abs(s.mean() - mean) < 6 * math.sqrt(var / s.shape[0])
+    assert abs(s.mean() - mean) < 5 * math.sqrt(var / s.shape[0])
+    left = 0.3 * stats.norm(-1, 0.5).cdf(0.5) + 0.7 * stats.norm(2, 1).cdf(0.5)
+    frac = float(np.mean(s < 0.5))
+    assert abs(frac - left) < 5 * math.sqrt(left * (1 - left) / s.shape[0])
     # far in the tail: logsumexp keeps it finite
     assert np.isfinite(mix.logpdf(np.array([1e3])))
 
@@ -162,3 +206,75 @@ def test_batch_square_variances_are_per_member_and_diagonal_matrices_fast():
     diag_full = GaussianBatch(np.zeros((3, 2)), np.stack([np.diag([1.0, 2.0])] * 3))
     assert diag_full.is_diagonal
     np.testing.assert_allclose(diag_full.variances, [[1.0, 2.0]] * 3)
+
+
+# ----------------------------------------------------------------------------- bad inputs
+_NAN = float("nan")
+_P1, _P2 = Gaussian(0.0, 1.0), Gaussian([0.0, 0.0], [1.0, 1.0])
+_BATCH = GaussianBatch(np.zeros((3, 2)), 1.0)
+_RNG = np.random.default_rng(0)
+
+BAD_INPUTS = [
+    ("mean-nan", lambda: Gaussian(_NAN, 1.0), ValueError, "mean"),
+    ("mean-str", lambda: Gaussian("a", 1.0), TypeError, "mean"),
+    ("mean-2d", lambda: Gaussian(np.zeros((2, 2)), 1.0), ValueError, "mean"),
+    ("mean-empty", lambda: Gaussian([], []), ValueError, "mean"),
+    ("cov-nan", lambda: Gaussian(0.0, _NAN), ValueError, "cov"),
+    ("cov-negative", lambda: Gaussian(0.0, -1.0), ValueError, "cov"),
+    ("cov-zero", lambda: Gaussian(0.0, 0.0), ValueError, "cov"),
+    ("cov-str", lambda: Gaussian(0.0, "x"), TypeError, "cov"),
+    ("cov-matrix-shape", lambda: Gaussian([0.0, 0.0], np.eye(3)), ValueError, "cov"),
+    ("standard-d0", lambda: Gaussian.standard(0), ValueError, "d must"),
+    ("standard-float", lambda: Gaussian.standard(2.5), TypeError, "d must"),
+    ("logpdf-nan", lambda: _P1.logpdf(_NAN), ValueError, "x contains NaN"),
+    ("logpdf-shape", lambda: _P2.logpdf([1.0, 2.0, 3.0]), ValueError, "x must have shape"),
+    ("logpdf-str", lambda: _P1.logpdf("a"), TypeError, "x must be an array"),
+    ("sample-n-negative", lambda: _P1.sample(-1, _RNG), ValueError, "n must"),
+    ("sample-n-float", lambda: _P1.sample(2.5, _RNG), TypeError, "n must"),
+    ("sample-rng-none", lambda: _P1.sample(3, None), TypeError, "rng must"),
+    ("mixture-not-a-sequence", lambda: GaussianMixture([1.0], _P1), TypeError, "components"),
+    (
+        "mixture-weights-nan",
+        lambda: GaussianMixture([_NAN, 1.0], [_P1, _P1]),
+        ValueError,
+        "weights",
+    ),
+    ("mixture-weights-length", lambda: GaussianMixture([1.0], [_P1, _P1]), ValueError, "weights"),
+    (
+        "mixture-weights-2d",
+        lambda: GaussianMixture([[0.5, 0.5]], [_P1, _P1]),
+        ValueError,
+        "weights",
+    ),
+    ("mixture-logpdf-nan", lambda: GaussianMixture([1.0], [_P1]).logpdf(_NAN), ValueError, "x"),
+    ("mixture-sample-rng", lambda: GaussianMixture([1.0], [_P1]).sample(3, None), TypeError, "rng"),
+    ("batch-means-nan", lambda: GaussianBatch([_NAN, 1.0], 1.0), ValueError, "means"),
+    ("batch-covs-negative", lambda: GaussianBatch([0.0, 1.0], -1.0), ValueError, r"covs.*-1\.0"),
+    (
+        "batch-covs-shape",
+        lambda: GaussianBatch(np.zeros((3, 2)), np.ones((4, 2))),
+        ValueError,
+        "covs",
+    ),
+    (
+        "batch-covs-not-pd",
+        lambda: GaussianBatch(np.zeros((2, 2)), np.array([[[1.0, 2.0], [2.0, 1.0]]] * 2)),
+        ValueError,
+        r"covs\[0\]",
+    ),
+    ("batch-logpdf-shape", lambda: _BATCH.logpdf(np.zeros((4, 3))), ValueError, "x must"),
+    ("batch-logpdf-str", lambda: _BATCH.logpdf("a"), TypeError, "x must"),
+    ("batch-sample-member-k", lambda: _BATCH.sample_member(7, _RNG), IndexError, "k = 7"),
+    ("batch-sample-member-k-float", lambda: _BATCH.sample_member(1.0, _RNG), TypeError, "k must"),
+    ("batch-sample-member-rng", lambda: _BATCH.sample_member(0, None), TypeError, "rng"),
+]
+
+
+@pytest.mark.parametrize(
+    ("call", "exc", "match"), [c[1:] for c in BAD_INPUTS], ids=[c[0] for c in BAD_INPUTS]
+)
+def test_bad_inputs_raise_naming_the_argument(call, exc, match):
+    """Each bad input raises ValueError/TypeError (IndexError for an index) from the library
+    with a message naming the argument, not a numpy error or a silent NaN."""
+    with pytest.raises(exc, match=match):
+        call()
