@@ -308,7 +308,7 @@ def log_harmonic_mean_bound(D_components: ArrayLike, weights: ArrayLike) -> NDAr
     ----------
     D_components : array_like, shape (..., K)
         Component divergences :math:`D_\alpha(P\|Q_k)` in nats; ``+inf`` allowed, NaN and
-        ``-inf`` rejected.
+        negative values (``-inf`` included) rejected.
     weights : array_like, shape (K,) or broadcastable to (..., K)
         Non-negative weights summing to one along the last axis (tolerance 1e-9).
 
@@ -328,8 +328,12 @@ def log_harmonic_mean_bound(D_components: ArrayLike, weights: ArrayLike) -> NDAr
         raise ValueError("D_components must have a last axis of length K >= 1, got a scalar")
     if D.shape[-1] == 0:
         raise ValueError("D_components is empty: a mixture needs at least one component")
-    if not np.all(D > -np.inf):  # one pass: catches NaN and -inf
-        raise ValueError("D_components contains NaN or -inf; divergences lie in [0, +inf]")
+    if not np.all(D >= 0.0):  # one pass: catches NaN, -inf and negative values
+        bad = float(D[~(D >= 0.0)].flat[0])
+        raise ValueError(
+            f"D_components contains {bad!r}: Rényi divergences lie in [0, +inf] (nats); "
+            "pass D = log d, never NaN or a negative number"
+        )
     if w.ndim == 0 or not np.all(np.isfinite(w)) or np.any(w < 0):
         raise ValueError(f"weights must be finite, non-negative and of length K, got {w!r}")
     try:

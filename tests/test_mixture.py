@@ -578,3 +578,28 @@ def test_monte_carlo_far_tail_mass():
     good = renyi_monte_carlo(p, q, 3.0, 20_000, np.random.default_rng(2), confidence=0.999)
     assert good.sampler == "defensive"
     assert good.ci[0] <= r.D <= good.ci[1]  # false alarm ~1e-3 (CLT; 94/100 at 95% measured)
+
+
+@pytest.mark.parametrize(
+    ("D", "w", "match"),
+    [
+        ([-0.5, 2.0], [0.5, 0.5], r"D_components contains -0\.5"),
+        ([-np.inf, 2.0], [0.5, 0.5], "D_components contains -inf"),
+        ([np.nan, 2.0], [0.5, 0.5], "NaN"),
+        ([1.0, 2.0, 3.0], [0.5, 0.5], "do not broadcast"),
+        ([1.0, 2.0], [1.5, -0.5], "non-negative"),
+        ([1.0, 2.0], [0.5, 0.6], "sum to 1"),
+    ],
+)
+def test_log_harmonic_mean_bound_rejects_bad_divergences(D, w, match):
+    """A negative 'divergence' would give a bound below 0 (was accepted silently)."""
+    with pytest.raises(ValueError, match=match):
+        log_harmonic_mean_bound(D, w)
+
+
+def test_log_harmonic_mean_bound_accepts_zero_and_inf():
+    """Boundary values are legal: D = 0 (equal distributions) and +inf (no overlap); the
+    value is checked against the direct formula -log sum_k w_k exp(-D_k)."""
+    out = log_harmonic_mean_bound([0.0, np.inf, 1.0], [0.25, 0.25, 0.5])
+    assert float(out) == pytest.approx(-math.log(0.25 + 0.5 * math.exp(-1.0)), rel=1e-14)
+    assert float(log_harmonic_mean_bound([np.inf, np.inf], [0.5, 0.5])) == math.inf
