@@ -283,10 +283,26 @@ def _variance_prop(single: bool):  # noqa: ANN202
             "var": mom.variance,
             "bound": bound,
             "d2": d2,
+            "fsup": fsup,
+            "n_total": mom.n_total,
             "case": case,
         }
 
     return prop
+
+
+def _lib_variance_bound_agreement(out: Any, single: bool) -> float:
+    """Max rel. difference between ``mis_theory.bounds`` ((2.43) or (2.44)) and the seed's
+    formula ``||f||^2 d_2 / N`` on every drawn case (a library constant or exponent off by
+    any factor other than 1 +- 1e-9 makes the check fail)."""
+    from mis_theory import bounds
+
+    fn = bounds.is_variance_bound if single else bounds.bh_variance_bound
+    worst = 0.0
+    for r in out.records:
+        lib = float(fn(r["fsup"], r["d2"], r["n_total"]))
+        worst = max(worst, abs(lib - r["bound"]) / r["bound"])
+    return worst
 
 
 def _variance_result(single: bool, label: str, budget: Budget) -> CheckResult:
@@ -303,11 +319,14 @@ def _variance_result(single: bool, label: str, budget: Budget) -> CheckResult:
             f"{label}: exact Var {ce['var']:.6g} > bound {ce['bound']:.6g} at {ce['case']}",
             details,
         )
+    details["library_bound_max_rel_diff"] = lib = _lib_variance_bound_agreement(out, single)
+    name = "is_variance_bound" if single else "bh_variance_bound"
     return CheckResult(
         "numeric",
-        "holds",
+        "holds" if lib <= 1e-9 else "fails",
         f"{label}: exact variance (quadrature) <= bound in all {out.n} hypothesis cases; "
-        + format_tightness(t),
+        + format_tightness(t)
+        + f"; mis_theory.bounds.{name} matches the seed's formula to {lib:.2g}",
         details,
     )
 
