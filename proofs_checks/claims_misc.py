@@ -356,7 +356,9 @@ def _adaptive(budget: Budget) -> CheckResult:
     predictable variance proxy, plus a union over the random thresholds M_t.  (c) Empirical:
     the fraction of (run, t, arm) triples where the two-sided bound (A.14) (with the
     library's harmonic-mean bound on d_2 in beta_t) fails, with the exact mu(x) by quadrature.
-    The verdict is ``erratum`` for the step when (a) shows dependence; (c) is reported.
+    The verdict is ``erratum`` for the step when (a) shows dependence; (c) is reported, and
+    the ``correct`` text states its outcome (it says "not contradicted" only when no triple
+    violated (A.14)).
     """
     from mis_theory.agents import Optimist
     from mis_theory.agents.optimist import diagonal_batch
@@ -428,5 +430,10 @@ def _adaptive(budget: Budget) -> CheckResult:
         correct="Theorem 4.1.1 needs fixed behaviours; with adaptive x_k the deviation bound needs "
         "a martingale (Freedman/Bernstein-type) inequality for sum_k [w_k f(z_k) - mu] with a "
         "predictable variance proxy (bounded through d_2(p_x||Phi_t)) and a union over the "
-        "data-dependent thresholds M_t; the conclusion (A.14) was not contradicted empirically",
+        "data-dependent thresholds M_t; "
+        + (
+            f"the conclusion (A.14) was not contradicted empirically (0 of {tot} triples)"
+            if viol == 0
+            else f"the conclusion (A.14) was violated empirically in {viol} of {tot} triples"
+        ),
     )
