@@ -65,7 +65,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
-from mis_theory._validation import check_generator
+from mis_theory._validation import check_generator, check_positive
 from mis_theory.tasks._lqg_density import (
     PiecewiseChebyshev,
     Scalar1D,
@@ -352,14 +352,25 @@ class LQG:
                 "payoff is undefined for an unclipped LQG (the cost is unbounded); give finite "
                 "state_bound and action_bound"
             )
-        out = 1.0 + np.asarray(raw, dtype=np.float64) / self.cost_max
+        r = np.asarray(raw, dtype=np.float64)
+        if not np.all(np.isfinite(r)):
+            raise ValueError(
+                f"raw contains NaN or infinite returns ({raw!r:.80}); a clipped LQG return is "
+                f"finite, in [-{self.cost_max:.6g}, 0]"
+            )
+        out = 1.0 + r / self.cost_max
         return float(out) if out.ndim == 0 else out
 
     def raw_from_payoff(self, p: ArrayLike) -> NDArray[np.float64] | float:
         """Inverse of :meth:`payoff`: ``(p - 1) * C_max``."""
         if not math.isfinite(self.cost_max):
             raise ValueError("raw_from_payoff is undefined for an unclipped LQG")
-        out = (np.asarray(p, dtype=np.float64) - 1.0) * self.cost_max
+        pa = np.asarray(p, dtype=np.float64)
+        if not np.all(np.isfinite(pa)):
+            raise ValueError(
+                f"p contains NaN or infinite payoffs ({p!r:.80}); pass values in [0, 1]"
+            )
+        out = (pa - 1.0) * self.cost_max
         return float(out) if out.ndim == 0 else out
 
     # ------------------------------------------------------------------ simulation
@@ -479,6 +490,7 @@ class LQG:
         )
         if not math.isfinite(th):
             raise ValueError(f"theta must be finite, got {th!r}")
+        rng = check_generator(rng)
         lo, hi = float(self.s0_low[0]), float(self.s0_high[0])
         s = lo + (hi - lo) * rng.random()
         noise = rng.standard_normal(self.horizon - 1).tolist() if self.horizon > 1 else []
@@ -664,6 +676,8 @@ class LQG:
         # round the range outwards so that nearby queries reuse the cache
         lo = math.floor(lo * 2.0) / 2.0
         hi = math.ceil(hi * 2.0) / 2.0
+        if hi <= lo:  # a single deterministic arm (sigma = 0) at a multiple of 1/2
+            hi = lo + 0.5
         p = self._scalar_params()
 
         def func(t: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -750,6 +764,7 @@ class LQG:
         self._require_density_method()
         if tol is None:
             tol = 1e-9 * self.cost_max
+        tol = check_positive(tol, "tol")
         m1, s1 = mu[:, 0], sig[:, 0]
         lo = float(np.min(m1 - _TAIL_SIGMAS * s1))
         hi = float(np.max(m1 + _TAIL_SIGMAS * s1))

@@ -614,3 +614,67 @@ def test_property_scalar_path_equals_reference_and_payoff_in_unit_interval(
     got = task.sample_return(theta, np.random.default_rng(seed))
     assert got == pytest.approx(_reference_episode(theta, s0, noise), rel=1e-12, abs=1e-12)
     assert 0.0 <= task.payoff(got) <= 1.0
+
+
+# ------------------------------------------------------------------------------ bad inputs
+_NAN = float("nan")
+_SEED = LQG.seed_1d()
+_RNG = np.random.default_rng(0)
+
+BAD_INPUTS = [
+    ("A-nan", lambda: LQG(_NAN, 1.0, 1.0, 1.0), ValueError, "A contains NaN"),
+    ("A-not-square", lambda: LQG(np.ones((2, 3)), 1.0, 1.0, 1.0), ValueError, "A must be square"),
+    ("Q-shape", lambda: LQG(np.eye(2), np.ones((2, 1)), np.eye(3), 1.0), ValueError, "Q must"),
+    ("R-nan", lambda: LQG(1.0, 1.0, 1.0, _NAN), ValueError, "R contains NaN"),
+    ("gamma-zero", lambda: LQG(1.0, 1.0, 1.0, 1.0, gamma=0.0), ValueError, "gamma"),
+    ("gamma-nan", lambda: LQG(1.0, 1.0, 1.0, 1.0, gamma=_NAN), ValueError, "gamma"),
+    ("horizon-zero", lambda: LQG(1.0, 1.0, 1.0, 1.0, horizon=0), ValueError, "horizon"),
+    ("noise-nan", lambda: LQG(1.0, 1.0, 1.0, 1.0, noise_std=_NAN), ValueError, "noise_std"),
+    (
+        "state-bound-zero",
+        lambda: LQG(1.0, 1.0, 1.0, 1.0, state_bound=0.0),
+        ValueError,
+        "state_bound",
+    ),
+    (
+        "s0-shape",
+        lambda: LQG(np.eye(2), np.ones((2, 1)), np.eye(2), 1.0, s0_low=[-1.0, -1.0, -1.0]),
+        ValueError,
+        "s0_low",
+    ),
+    ("sample-return-rng", lambda: _SEED.sample_return(-0.5, 0), TypeError, "rng must"),
+    ("sample-return-nan", lambda: _SEED.sample_return(_NAN, _RNG), ValueError, "theta"),
+    ("expected-return-nan", lambda: _SEED.expected_return(_NAN), ValueError, "theta"),
+    ("expected-return-shape", lambda: _SEED.expected_return(np.zeros((2, 3))), ValueError, "theta"),
+    ("arm-means-tol-negative", lambda: _SEED.arm_means([0.0], [0.1], tol=-1.0), ValueError, "tol"),
+    ("arm-means-tol-nan", lambda: _SEED.arm_means([0.0], [0.1], tol=_NAN), ValueError, "tol"),
+    ("arm-means-lengths", lambda: _SEED.arm_means([0.0, 0.1], [0.1] * 3), ValueError, "sigmas"),
+    ("arm-means-mu-nan", lambda: _SEED.arm_means([_NAN], [0.1]), ValueError, "mus"),
+    ("log-std-rho-nan", lambda: _SEED.arm_means_log_std([0.0], [_NAN]), ValueError, "rhos"),
+    ("payoff-nan", lambda: _SEED.payoff(_NAN), ValueError, "raw contains NaN"),
+    ("payoff-inf", lambda: _SEED.payoff([-1.0, -np.inf]), ValueError, "raw contains NaN or inf"),
+    ("raw-from-payoff-nan", lambda: _SEED.raw_from_payoff(_NAN), ValueError, "p contains NaN"),
+]
+
+
+@pytest.mark.parametrize(
+    ("call", "exc", "match"), [c[1:] for c in BAD_INPUTS], ids=[c[0] for c in BAD_INPUTS]
+)
+def test_bad_inputs_raise_naming_the_argument(call, exc, match) -> None:
+    """Bad inputs raise ValueError/TypeError naming the argument (payoff(NaN) used to return
+    NaN, sample_return(rng=0) an AttributeError, a negative tol a RuntimeError)."""
+    with pytest.raises(exc, match=match):
+        call()
+
+
+@pytest.mark.parametrize("mu", [0.0, -0.5, 0.3])
+def test_arm_mean_with_zero_sigma_is_the_deterministic_return(mu: float) -> None:
+    """sigma = 0 is documented as the deterministic gain mu; with a single arm at a multiple
+    of 1/2 the interpolation range used to collapse to a point (ValueError from
+    PiecewiseChebyshev). A task with parameters of its own (fresh interpolant cache entry)
+    is compared with the density method at theta = mu, which does not use the interpolant,
+    to the interpolation tolerance 1e-9 C_max."""
+    task = LQG(1.0, 1.0, 0.7, 0.4, gamma=0.95, horizon=6, noise_std=0.2)
+    means = task.arm_means([mu], [0.0])
+    ref = task.expected_return(mu)
+    assert means.raw_return[0] == pytest.approx(ref, abs=1e-9 * task.cost_max)
