@@ -329,8 +329,10 @@ def _c311_exact(budget: Budget) -> CheckResult:
 def _c311_statistical(budget: Budget) -> CheckResult:
     """Simulation of the counterexample (n = 1, delta = 0.7, Rademacher).
 
-    The joint coverage is 0 exactly; the check fails if the empirical joint coverage is >=
-    1 - delta = 0.3 (false alarm impossible: the event has probability 0).
+    The joint coverage is 0 exactly; the verdict is ``holds`` (the seed's joint statement
+    survives, an unexpected verdict) if the empirical joint coverage is >= 1 - delta = 0.3
+    (false alarm impossible: the event has probability 0), and ``fails`` if a one-sided
+    coverage is below 0.3 by more than 5 standard errors.
     """
     rng = budget.rng()
     R = budget.n(100_000, 5000)
@@ -338,9 +340,14 @@ def _c311_statistical(budget: Budget) -> CheckResult:
     w = math.sqrt(2 * math.log(1 / 0.7))
     cover = float(np.mean((0.0 <= x + w) & (0.0 >= x - w)))
     each = (float(np.mean(0.0 <= x + w)), float(np.mean(0.0 >= x - w)))
+    # each side must cover with probability >= 0.3 (Corollary 3.1.1 one-sided; exactly 0.5
+    # here); the 5-sigma margin makes a false alarm < 3e-7.  If a side fails, the simulation
+    # (or the one-sided bound) is wrong: that is a failure, not a confirmation of the seed.
+    each_ok = min(each) > 0.3 - 5 * math.sqrt(0.25 / R)
+    verdict = ("erratum" if cover < 0.3 else "holds") if each_ok else "fails"
     return CheckResult(
         "statistical",
-        "erratum" if cover < 0.3 and min(each) > 0.3 - 5 * math.sqrt(0.25 / R) else "holds",
+        verdict,
         f"{R} draws: joint coverage {cover:.4f} < 0.3 = 1-delta; each side {each[0]:.3f}, "
         f"{each[1]:.3f} (>= 0.3)",
         details={"joint": cover, "each": each},
