@@ -677,9 +677,12 @@ def _check_eq_4_8(budget: Budget) -> CheckResult:
         and e_printed_untrunc - mu > 1e-3
     )
     lib_ok = abs(lib - correct) <= 1e-12 * max(1.0, abs(correct))
-    if not lib_ok:
+    # the erratum is ``differs`` (printed != (4.2) on the sample and in expectation); the
+    # identity printed-with-j-from-0 == BH with threshold t*M explains it and must hold
+    # (it is exact algebra), so its failure is a failure of the check, not a confirmation
+    if not lib_ok or not identity:
         verdict = "fails"
-    elif identity and differs:
+    elif differs:
         verdict = "erratum"
     else:
         verdict = "holds"
