@@ -488,6 +488,16 @@ def _bonus(budget: Budget) -> CheckResult:
     )
     dominates = lo["log10_bonus_lower"] > 3 and hi["log10_bonus_upper"] < 1
     verdict = "holds" if (lib_ok and dominates) else ("fails" if not lib_ok else "erratum")
+    erratum_text = (
+        {
+            "seed_says": "at sigma = 0.001 the exploration bonus dominates the bound (4.9)",
+            "correct": f"at t={t}: bonus >= 10^{lo['log10_bonus_lower']:.1f} at sigma = 0.001 "
+            f"and <= 10^{hi['log10_bonus_upper']:.1f} at sigma = 0.1 (payoff range 1): the "
+            "dominance criterion (>10^3 vs <10) is not met",
+        }
+        if verdict == "erratum"
+        else {}
+    )
     return CheckResult(
         "numeric",
         verdict,
@@ -497,6 +507,7 @@ def _bonus(budget: Budget) -> CheckResult:
         f"range 1; sigma=0.1: D_2 <= {hi['D_upper']:.2f} nats, bonus <= "
         f"{10 ** hi['log10_bonus_upper']:.2f} (library {hi['library']:.2f}) ({prov})",
         details={str(k): v for k, v in rows.items()} | {"tau": tau, "log_inv_delta": lid},
+        **erratum_text,
     )
 
 
