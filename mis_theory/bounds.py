@@ -14,6 +14,8 @@ bounds), ``eps`` is the :math:`\epsilon \in (0, 1]` of the order :math:`1+\epsil
 
 from __future__ import annotations
 
+import functools
+import inspect
 import math
 from fractions import Fraction
 from typing import Any
@@ -998,3 +1000,39 @@ def renyi_bound_fixed_std(
     dd = _int_like(dim, "dim")
     with np.errstate(over="ignore"):
         return _out(np.exp(2.0 * (1.0 + e) * dd * DD**2 / s**2))
+
+
+# ----------------------------------------------------------------------------------------
+# argument names in broadcasting errors
+# ----------------------------------------------------------------------------------------
+def _name_broadcast_errors(func: Any) -> Any:
+    """Re-raise numpy's "operands could not be broadcast" as a ValueError naming the
+    arguments and their shapes (the public functions broadcast their array arguments)."""
+    sig = inspect.signature(func)
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return func(*args, **kwargs)
+        except ValueError as exc:
+            msg = str(exc)  # numpy's message, or an inner public function's (then rename)
+            if "could not be broadcast" not in msg and "do not broadcast together" not in msg:
+                raise
+            try:
+                named = sig.bind(*args, **kwargs).arguments
+            except TypeError:
+                raise exc from None
+            shapes = ", ".join(f"{k} {np.shape(v)}" for k, v in named.items() if np.ndim(v))
+            raise ValueError(
+                f"{func.__name__}: the array arguments do not broadcast together ({shapes}); "
+                "pass scalars or arrays of numpy-broadcastable shapes"
+            ) from None
+
+    return wrapper
+
+
+for _name in __all__:
+    _obj = globals()[_name]
+    if inspect.isfunction(_obj):
+        globals()[_name] = _name_broadcast_errors(_obj)
+del _name, _obj

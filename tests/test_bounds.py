@@ -860,3 +860,60 @@ def test_tau_vectorized_fast_path_agrees_with_exact_integers():
         got = B.tau_schedule(t, k)
         assert got.dtype == np.int64
         assert all(int(g) == B.tau_schedule(int(x), k) for g, x in zip(got, t, strict=True))
+
+
+# ----------------------------------------------------------------------------- bad inputs
+_NAN = float("nan")
+BAD_INPUTS = [
+    ("is-var-n0", lambda: B.is_variance_bound(1.0, 2.0, 0), "n must"),
+    ("is-var-d2-below-1", lambda: B.is_variance_bound(1.0, 0.5, 10), "d2 must be >= 1"),
+    ("is-var-f-negative", lambda: B.is_variance_bound(-1.0, 2.0, 10), "f_inf must"),
+    ("is-var-f-nan", lambda: B.is_variance_bound(_NAN, 2.0, 10), "f_inf contains NaN"),
+    ("bh-var-d2-nan", lambda: B.bh_variance_bound(1.0, _NAN, 10), "d2 contains NaN"),
+    ("deviation-delta-0", lambda: B.deviation_upper(1.0, 2.0, 10, 0.0, 1.0), "delta must"),
+    ("deviation-delta-1.5", lambda: B.deviation_lower(1.0, 2.0, 10, 1.5, 1.0), "delta must"),
+    ("deviation-eps-0", lambda: B.deviation_lower(1.0, 2.0, 10, 0.5, 0.0), "eps must"),
+    ("deviation-n-0", lambda: B.deviation_lower(1.0, 2.0, 0, 0.5, 1.0), "n must"),
+    (
+        "deviation-shapes",
+        lambda: B.deviation_lower(1.0, [2.0, 3.0], [10, 20, 30], 0.5, 1.0),
+        r"deviation_lower: .*d_renyi \(2,\), n \(3,\)",
+    ),
+    (
+        "regret-shapes",
+        lambda: B.regret_bound_discrete([10, 20], [3, 4, 5], 0.1, 1.0, 2.0, 1.0),
+        r"regret_bound_discrete: .*T \(2,\), K \(3,\)",
+    ),
+    ("bonus-t-0", lambda: B.exploration_bonus(2.0, 0, 1.0, 1.0, 1.0), "t must"),
+    ("bonus-log-inv-delta", lambda: B.exploration_bonus(2.0, 10, -1.0, 1.0, 1.0), "log_inv_delta"),
+    ("delta-discrete-K-0", lambda: B.delta_discrete(10, 0, 0.2), "K must"),
+    ("delta-compact-d-0", lambda: B.delta_compact(10, 0, 0.2), "d must"),
+    ("delta-discretized-kappa-nan", lambda: B.delta_discretized(10, 2, _NAN, 0.2), "kappa"),
+    ("log-inv-delta-delta-1", lambda: B.log_inv_delta_discrete(10, 5, 1.0), "delta must"),
+    ("tau-t-0", lambda: B.tau_schedule(0, 3), "t must"),
+    ("tau-t-float", lambda: B.tau_schedule(2.5, 3), "t must"),
+    ("tau-kappa-0", lambda: B.tau_schedule(10, 0), "kappa must"),
+    ("tau-kappa-negative", lambda: B.tau_schedule(10, -2), "kappa must"),
+    ("regret-T-0", lambda: B.regret_bound_discrete(0, 10, 0.2, 1.0, 2.0, 1.0), "T must"),
+    ("regret-delta0", lambda: B.regret_bound_discrete(9, 3, 0.2, 1.0, 2.0, 1.0, -1.0), "delta0"),
+    ("regret-K-0", lambda: B.regret_bound_discrete(100, 0, 0.2, 1.0, 2.0, 1.0), "K must"),
+    ("max-std-ratio-nan", lambda: B.max_std_ratio(_NAN), "alpha contains NaN"),
+    ("finite-cond-sigma", lambda: B.renyi_finite_condition(-1.0, 1.0, 2.0), "sigma_p must"),
+    ("finite-cond-alpha", lambda: B.renyi_finite_condition(1.0, 1.0, 0.0), "alpha must"),
+    ("std-box-alpha-1", lambda: B.hyperpolicy_std_box(0.15, 1.0), "alpha=1.0 <= 1"),
+    ("std-box-sigma", lambda: B.hyperpolicy_std_box(-0.15, 2.0), "sigma0 must"),
+    ("std-box-margin", lambda: B.hyperpolicy_std_box(0.15, 2.0, margin=1.5), "margin must"),
+    ("score-sigma", lambda: B.gaussian_score_abs_mean(-1.0), "sigma must"),
+    ("c-regret-eps", lambda: B.c_regret(0.0), "eps must"),
+    ("fixed-std-sigma", lambda: B.renyi_bound_fixed_std(1.0, 0.0, 1.0), "sigma must"),
+]
+
+
+@pytest.mark.parametrize(
+    ("call", "match"), [c[1:] for c in BAD_INPUTS], ids=[c[0] for c in BAD_INPUTS]
+)
+def test_bad_inputs_raise_naming_the_argument(call, match):
+    """Every bad input is a ValueError naming the argument (shape mismatches used to surface
+    as numpy's 'operands could not be broadcast', naming no argument)."""
+    with pytest.raises(ValueError, match=match):
+        call()
