@@ -531,3 +531,101 @@ def test_zero_count_component_ignored_in_bh():
     b = E.importance_sampling(lp, lq[0], f_bounded(z))
     assert a == pytest.approx(b, rel=1e-13)
     assert logsumexp(lq[:1], axis=0) == pytest.approx(E.log_mixture_density(lq, [8, 0]))
+
+
+# ----------------------------------------------------------------------------- bad inputs
+_NAN = float("nan")
+_LQ = np.zeros((2, 4))
+_CNT = np.array([2, 2])
+_Z4 = np.zeros(4)
+BAD_INPUTS = [
+    ("is-log-p-str", lambda: E.importance_sampling("a", [0.0], [1.0]), TypeError, "log_p must"),
+    ("is-log-q-nan", lambda: E.importance_sampling(_Z4, [0, _NAN, 0, 0], _Z4), ValueError, "log_q"),
+    (
+        "is-f-nan",
+        lambda: E.importance_sampling(_Z4, _Z4, [0, _NAN, 0, 0]),
+        ValueError,
+        "f contains",
+    ),
+    ("is-scalar", lambda: E.importance_sampling(0.0, 0.0, 1.0), ValueError, "log_p must have"),
+    ("tis-M-nan", lambda: E.truncated_importance_sampling(_Z4, _Z4, _Z4, _NAN), ValueError, "M "),
+    (
+        "tis-M-negative",
+        lambda: E.truncated_importance_sampling(_Z4, _Z4, _Z4, -1.0),
+        ValueError,
+        "M must",
+    ),
+    ("counts-negative", lambda: E.log_mixture_density(_LQ, [-1, 5]), ValueError, "counts must"),
+    ("counts-fraction", lambda: E.log_mixture_density(_LQ, [1.5, 2.5]), ValueError, "counts must"),
+    ("counts-shape", lambda: E.log_mixture_density(_LQ, [1, 1, 2]), ValueError, "counts must"),
+    ("log-q-nan", lambda: E.log_mixture_density(np.full((2, 4), _NAN), _CNT), ValueError, "log_q"),
+    ("component-negative", lambda: E.component_counts([-1, 1], 2), ValueError, "component"),
+    ("component-float", lambda: E.component_counts([0.5, 1], 2), TypeError, "component"),
+    ("bh-counts-sum", lambda: E.balance_heuristic_weights(_LQ, [1, 1]), ValueError, "counts sum"),
+    (
+        "tbh-M-0",
+        lambda: E.truncated_balance_heuristic(_Z4, _LQ, _CNT, _Z4, 0.0),
+        ValueError,
+        "M must",
+    ),
+    (
+        "mis-beta-negative",
+        lambda: E.multiple_importance_sampling(
+            _Z4, _LQ, _Z4, np.array([[1.5] * 4, [-0.5] * 4]), np.array([0, 0, 1, 1])
+        ),
+        ValueError,
+        "beta must be finite and non-negative",
+    ),
+    ("power-nan", lambda: E.power_heuristic_weights(_LQ, _CNT, _NAN), ValueError, "power must"),
+    ("threshold-delta-nan", lambda: E.adaptive_threshold(10, 2.0, 1.0, _NAN), ValueError, "delta"),
+    (
+        "threshold-delta-0",
+        lambda: E.adaptive_threshold(10, 2.0, 1.0, 0.0),
+        ValueError,
+        "delta must",
+    ),
+    (
+        "threshold-eps-negative",
+        lambda: E.adaptive_threshold(10, 2.0, -1.0, 0.5),
+        ValueError,
+        "eps must",
+    ),
+    ("threshold-d-nan", lambda: E.adaptive_threshold(10, _NAN, 1.0, 0.5), ValueError, "d_renyi"),
+    ("threshold-n-negative", lambda: E.adaptive_threshold(-3, 2.0, 1.0, 0.5), ValueError, "n must"),
+    (
+        "threshold-n-nan",
+        lambda: E.adaptive_threshold(_NAN, 2.0, 1.0, 0.5),
+        ValueError,
+        "n contains",
+    ),
+    (
+        "log-threshold-D-negative",
+        lambda: E.log_adaptive_threshold(10, -0.5, 1.0, 0.5),
+        ValueError,
+        "log_d_renyi must",
+    ),
+    (
+        "log-threshold-log-inv-delta",
+        lambda: E.log_adaptive_threshold(10, 0.5, 1.0, 0.0),
+        ValueError,
+        "log_inv_delta must",
+    ),
+    ("ess-nan", lambda: E.effective_sample_size([_NAN, 0.0]), ValueError, "log_w contains NaN"),
+    (
+        "ess-plus-inf",
+        lambda: E.effective_sample_size([np.inf, 0.0]),
+        ValueError,
+        r"log_w contains \+inf",
+    ),
+    ("ess-empty", lambda: E.effective_sample_size([]), ValueError, "log_w has no samples"),
+    ("renyi-from-ess-nan", lambda: E.renyi_from_ess([_NAN, 0.0]), ValueError, "log_w contains NaN"),
+]
+
+
+@pytest.mark.parametrize(
+    ("call", "exc", "match"), [c[1:] for c in BAD_INPUTS], ids=[c[0] for c in BAD_INPUTS]
+)
+def test_bad_inputs_raise_naming_the_argument(call, exc, match):
+    """Every bad input raises ValueError/TypeError naming the argument (never a silent NaN)."""
+    with pytest.raises(exc, match=match):
+        call()

@@ -275,3 +275,34 @@ def test_matrix_near_alpha_one_is_continuous():
     kl = renyi_divergence_matrix(bt, bb, 1.0)
     near = renyi_divergence_matrix(bt, bb, 1.0 + 1e-12)
     np.testing.assert_allclose(near, kl, rtol=1e-9)
+
+
+_P1, _P2 = Gaussian(0.0, 1.0), Gaussian([0.0, 0.0], [1.0, 1.0])
+_B1 = GaussianBatch([0.0, 1.0], 1.0)
+BAD_INPUTS = [
+    ("alpha-str", lambda: renyi_divergence(_P1, _P1, "2"), TypeError, "alpha must"),
+    ("alpha-array", lambda: renyi_divergence(_P1, _P1, np.array([2.0])), TypeError, "alpha must"),
+    ("alpha-bool", lambda: renyi_divergence(_P1, _P1, True), TypeError, "alpha must"),
+    ("exp-alpha-0", lambda: exp_renyi_divergence(_P1, _P1, 0.0), ValueError, "alpha must"),
+    ("kl-type", lambda: kl_divergence(_P1, None), TypeError, "Gaussian"),
+    ("kl-dims", lambda: kl_divergence(_P1, _P2), ValueError, "dimension"),
+    ("finite-alpha", lambda: renyi_finite(_P1, _P1, -2.0), ValueError, "alpha must"),
+    ("finite-dims", lambda: renyi_finite(_P1, _P2, 2.0), ValueError, "dimension"),
+    ("matrix-alpha", lambda: renyi_divergence_matrix(_B1, _B1, 0.0), ValueError, "alpha must"),
+    (
+        "matrix-dims",
+        lambda: renyi_divergence_matrix(_B1, GaussianBatch(np.zeros((2, 2)), 1.0), 2.0),
+        ValueError,
+        "dimension",
+    ),
+    ("matrix-type", lambda: renyi_divergence_matrix(_P1, _P1, 2.0), TypeError, "GaussianBatch"),
+]
+
+
+@pytest.mark.parametrize(
+    ("call", "exc", "match"), [c[1:] for c in BAD_INPUTS], ids=[c[0] for c in BAD_INPUTS]
+)
+def test_bad_inputs_raise_naming_the_argument(call, exc, match):
+    """Bad orders, types and dimensions raise ValueError/TypeError naming the argument."""
+    with pytest.raises(exc, match=match):
+        call()
