@@ -442,18 +442,25 @@ def test_ess_invariant_to_constant_and_in_range(lw, c):
 
 
 def test_renyi_from_ess_consistent_monte_carlo():
-    """d_2(N(m,1) || N(0,1)) = exp(m^2); the ESS estimate with N = 200000 lies within 5%.
+    """d_2(N(m,1) || N(0,1)) = exp(m^2); the ESS estimate N sum w^2 / (sum w)^2 from
+    N = 200000 draws of Q lies within 6 delta-method standard errors.
 
-    With m = 0.5: E_Q[w^2] = exp(m^2) = 1.284 and E_Q[w^4] = exp(6 m^2) = 4.48, so the
-    relative standard error of the mean of w^2 is sqrt((4.48 - 1.65) / N) / 1.284 = 0.3%
-    (the normaliser sum w adds less).  5% is > 10 SE: false alarm < 1e-6 (normal approx.);
-    detects a relative error >= 5%.
+    With w = p/q and m = 0.5, E_Q[w^k] = exp(k(k-1) m^2 / 2), so the delta-method variance
+    of mean(w^2) / mean(w)^2 is Var(w^2) + 4 d^2 Var(w) - 4 d Cov(w^2, w) with d = e^{m^2}
+    (= 0.428 at m = 0.5, relative standard error 0.11%; computed below from these moments,
+    not from the library). False alarm 2 * (1 - Phi(6)) = 2e-9 (CLT); a relative bias of
+    (6 + 3.1) SE = 1.0% is detected with probability >= 0.999. (The tolerance was 5%,
+    44 standard errors.)
     """
     rng = np.random.default_rng(11)
     z = rng.normal(size=200_000)
     m = 0.5
     log_w = stats.norm(m, 1).logpdf(z) - stats.norm.logpdf(z)
-    assert E.renyi_from_ess(log_w) == pytest.approx(math.exp(m**2), rel=0.05)
+    mom = [math.exp(k * (k - 1) * m**2 / 2) for k in range(5)]  # E_Q[w^k]
+    d2 = mom[2]
+    var = (mom[4] - mom[2] ** 2) + 4 * d2**2 * (mom[2] - 1) - 4 * d2 * (mom[3] - mom[2])
+    se = math.sqrt(var / z.size)
+    assert abs(E.renyi_from_ess(log_w) - d2) < 6 * se
     # batched: two targets at once
     lw2 = np.stack([log_w, np.zeros_like(log_w)])
     out = E.renyi_from_ess(lw2)
