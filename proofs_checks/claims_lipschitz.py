@@ -236,6 +236,20 @@ def _u2_test_functions(budget: Budget) -> CheckResult:
         ratios[name] = r
     lib = abs(bounds.lipschitz_gaussian_hyperpolicy(sig, 1.0, 0.0) / u2 - 1)
     lib_b = abs(bounds.lipschitz_gaussian_hyperpolicy_bounded(sig, 1.0) / (u2 / 2) - 1)
+    # the library's sigma, R_max, gamma and horizon dependence against L = u_2 sup|J| with
+    # sup|J| = R_max sum_{h<H} gamma^h summed term by term (H = inf: R_max/(1-gamma)); a
+    # library constant with (1-gamma)^2 or a wrong power of sigma fails here
+    for s_ in (0.05, 0.3, 2.0):
+        for r_max in (0.5, 3.0):
+            for g_ in (0.0, 0.5, 0.99):
+                u2s = 2 / (_SQ2PI * s_)
+                if g_ > 0:
+                    inf_h = float(bounds.lipschitz_gaussian_hyperpolicy(s_, r_max, g_))
+                    lib = max(lib, abs(inf_h / (u2s * r_max / (1 - g_)) - 1))
+                for H in (1, 20, 500):
+                    ret = r_max * math.fsum(g_**h for h in range(H))
+                    fin = float(bounds.lipschitz_gaussian_hyperpolicy(s_, r_max, g_, H))
+                    lib = max(lib, abs(fin / (u2s * ret) - 1))
     tight = ratios["sign"] > 0.999
     ok = max(ratios.values()) <= 1 + 1e-6 and tight and lib < 1e-12 and lib_b < 1e-12
     # the [0, 1]-valued indicator attains half (library's bounded constant)
@@ -243,8 +257,10 @@ def _u2_test_functions(budget: Budget) -> CheckResult:
         "numeric",
         "holds" if ok else "fails",
         f"max |dmu/dxi| / (u_2 sup|J|): {', '.join(f'{k} {v:.4f}' for k, v in ratios.items())} "
-        f"(<= 1; sign attains 1, so a constant 1/(sqrt(2pi) sigma) would fail); library u_2 "
-        f"rel err {lib:.1e}, bounded-payoff constant (u_2/2) rel err {lib_b:.1e}",
+        f"(<= 1; sign attains 1, so a constant 1/(sqrt(2pi) sigma) would fail); library "
+        f"lipschitz_gaussian_hyperpolicy vs u_2 R_max sum_h gamma^h (sigma in .05,.3,2, gamma in "
+        f"0,.5,.99, H in 1,20,500,inf) max rel err {lib:.1e}, bounded-payoff constant (u_2/2) "
+        f"rel err {lib_b:.1e}",
         details={"ratios": ratios, "lib_rel_err": lib, "lib_bounded_rel_err": lib_b},
     )
 
