@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy import stats
 
 from mis_theory.agents.base import run_agent
 from mis_theory.agents.hoo import HOO
@@ -133,6 +134,11 @@ def test_hoo_2d_finds_maximiser():
 
 
 def test_path_update_variant_and_hyperpolicy_sampling():
+    """Path-update variant with a Gaussian hyperpolicy: the played means stay in the box and
+    the thetas are N(x_t, diag std^2) around them. Sampling check: per coordinate
+    sum((theta - x_t)^2 / std^2) ~ chi^2(200), accepted between its 2.5e-4 and 1 - 2.5e-4
+    quantiles (two coordinates, two tails: false alarm 1e-3). A std scaled by >= 1.39 or
+    <= 0.72 is detected with probability >= 0.999 (a theta equal to x_t gives 0)."""
     agent = HOO(
         [[-1.0, 1.0], [0.0, 20.0]], std=[0.15, 3.0], update="path", rng=np.random.default_rng(3)
     )
@@ -144,8 +150,11 @@ def test_path_update_variant_and_hyperpolicy_sampling():
         (means[:, 0] >= -1) & (means[:, 0] <= 1) & (means[:, 1] >= 0) & (means[:, 1] <= 20)
     )
     np.testing.assert_allclose(means, agent.arms_played)
-    # thetas are drawn around the means, not equal to them
-    assert np.std(res.thetas[:, 1] - means[:, 1]) == pytest.approx(3.0, rel=0.2)
+    # thetas are drawn around the means with the stated std (was: std == 3.0 +- 20%,
+    # second coordinate only, no error rate)
+    chi2 = np.sum(((res.thetas - means) / np.array([0.15, 3.0])) ** 2, axis=0)
+    lo, hi = stats.chi2.ppf(2.5e-4, 200), stats.chi2.isf(2.5e-4, 200)
+    assert np.all((chi2 > lo) & (chi2 < hi)), chi2
 
 
 def test_reproducible_by_seed():
