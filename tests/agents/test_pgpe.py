@@ -62,7 +62,17 @@ def test_fisher_information_is_diagonal_closed_form():
 
 
 def test_optimal_baseline_reduces_variance():
-    """The Zhao et al. baseline gives a smaller total variance than b = 0 on positive payoffs."""
+    """The Zhao et al. baseline gives a far smaller total variance than b = 0 on positive
+    payoffs (payoff about 0.94, so b = 0 keeps the large constant term).
+
+    Ratio tr Var(optimal) / tr Var(none) over 1000 batches of N = 20: its mean, measured over
+    the independent seeds 2..7, is 0.0047 (spread 0.0002); each variance estimate from 1000
+    replicates has relative standard error about sqrt(2/999) = 4.5%, the ratio about 6.5%
+    (3e-4). The threshold 0.01 is > 15 of these standard errors above the mean: false alarm
+    < 1e-9 (normal approximation). A baseline that reduces the variance less than 100-fold
+    is detected: b = 0.5 gives 0.21 (measured, seed 2), within 8% of the former threshold 0.2
+    (which it only just failed); b = mean(r) gives 0.005 (nearly optimal here) and passes.
+    """
     rng = np.random.default_rng(2)
     mu, sd = np.array([0.0, 0.0]), np.array([0.2, 0.2])
     est = {"none": [], "optimal": []}
@@ -72,7 +82,7 @@ def test_optimal_baseline_reduces_variance():
         for b in est:
             est[b].append(pgpe_gradient(th, r, mu, sd, baseline=b, natural=False))
     tr = {b: np.var(np.array(v), axis=0).sum() for b, v in est.items()}
-    assert tr["optimal"] < 0.2 * tr["none"]
+    assert tr["optimal"] < 0.01 * tr["none"]
 
 
 def test_optimal_baseline_formula_by_brute_force():
