@@ -18,6 +18,7 @@ import scipy.linalg
 import scipy.optimize
 from hypothesis import given
 from hypothesis import strategies as st
+from scipy import stats
 from scipy.special import ndtri
 
 from mis_theory.tasks import LQG, ArmMeans, BestArm
@@ -117,11 +118,27 @@ def test_sample_return_equals_plain_reference(task: LQG) -> None:
         )
 
 
-def test_start_state_redrawn_every_episode(task: LQG) -> None:
-    """Same gain, many episodes: the returns of theta=0 (a = 0, cost q s^2 + noise) spread as
-    U[-4, 4] would make them; a start state drawn once would make them nearly equal."""
-    raw = task.simulate(np.zeros(2000), np.random.default_rng(4))
-    assert np.std(raw) > 30.0  # q s0^2 alone varies between 0 and 14.4 per step
+def test_start_state_redrawn_every_episode() -> None:
+    """Every episode draws s0 ~ U[s0_low, s0_high] afresh (seed Table 5.1), in both the
+    batch (simulate) and the scalar (sample_return) paths.
+
+    Noise-free task with a = b = 1 and theta = 0: s_h = s0 for all h, so the return is exactly
+    -q s0^2 sum_h gamma^h and |s0| = sqrt(-R / (q sum gamma^h)) must be U[0, 4]. Kolmogorov-
+    Smirnov test against U[0, 4] on 2000 episodes per path, rejected at p < 5e-4 (two paths:
+    false alarm 1e-3). By the DKW inequality a law at KS distance >= 0.087 from U[0, 4] is
+    detected with probability >= 0.999; a start state drawn once (all |s0| equal) has distance
+    >= 0.5. (Replaces std(returns) > 30 on the noisy seed task, without an error rate: a
+    start state drawn once at |s0| = 3.4 already gives a spread of 24.8 from the noise alone,
+    measured on 4000 episodes.)
+    """
+    task = LQG(1.0, 1.0, 0.9, 0.9, noise_std=0.0)
+    c = 0.9 * sum(0.99**h for h in range(20))
+    batch = task.simulate(np.zeros(2000), np.random.default_rng(4))
+    rng = np.random.default_rng(40)
+    scalar = np.array([task.sample_return(0.0, rng) for _ in range(2000)])
+    for raw in (batch, scalar):
+        abs_s0 = np.sqrt(np.maximum(-raw, 0.0) / c)
+        assert stats.kstest(abs_s0, stats.uniform(0.0, 4.0).cdf).pvalue > 5e-4
 
 
 def test_sample_payoff_mean_matches_exact(task: LQG) -> None:
