@@ -360,6 +360,8 @@ def _adaptive(budget: Budget) -> CheckResult:
     the ``correct`` text states its outcome (it says "not contradicted" only when no triple
     violated (A.14)).
     """
+    from scipy.special import logsumexp
+
     from mis_theory.agents import Optimist
     from mis_theory.agents.optimist import diagonal_batch
     from mis_theory.bounds import C_DEV_LOWER, C_DEV_UPPER
@@ -369,10 +371,41 @@ def _adaptive(budget: Budget) -> CheckResult:
     K = xs.size
     arms = diagonal_batch(xs[:, None], np.full((K, 1), sig**2))
 
+    def independent_index_error(seq: list[int], zs: list[float], ag: Any) -> float:
+        """Max abs. difference between the agent's (estimates, M_t, bonuses) and a direct
+        recomputation from the played arms and samples: Phi_t = (1/t) sum_j N(x_j, sig^2),
+        D_2(p_x||p_xj) = (x - x_j)^2/sig^2, harmonic-mean bound (5.3), delta_t of Thm 4.4.1,
+        M_t of Thm 4.1.1, bonus (4.9) with the candidate's divergence, truncated BH (4.2)."""
+        t, z, xj = len(seq), np.asarray(zs), xs[np.asarray(seq)]
+        log_n = -0.5 * ((z[None, :] - xs[:, None]) / sig) ** 2 - math.log(
+            sig * math.sqrt(2 * math.pi)
+        )
+        log_phi = logsumexp(-0.5 * ((z[None, :] - xj[:, None]) / sig) ** 2, axis=0) - math.log(
+            t * sig * math.sqrt(2 * math.pi)
+        )
+        log_d = -logsumexp(-((xs[:, None] - xj[None, :]) ** 2) / sig**2 - math.log(t), axis=1)
+        L = 2 * math.log(t) + math.log(math.pi**2 * K / (3 * 0.2))
+        d = np.exp(log_d)
+        M = np.sqrt(t * d / L)
+        bonus = (math.sqrt(2) + 4 / 3) * np.sqrt(d * L / t)
+        est = np.mean(np.minimum(M[:, None], np.exp(log_n - log_phi)) * f(z)[None, :], axis=1)
+        m_lib, b_lib = ag.thresholds_and_bonuses()
+        return float(
+            max(
+                np.max(np.abs(ag.estimates() - est)),
+                np.max(np.abs(m_lib / M - 1)),
+                np.max(np.abs(b_lib / bonus - 1)),
+                np.max(np.abs(ag.indices() - (est + bonus))),
+            )
+        )
+
+    lib_err = [0.0]
+
     def run(z0: float | None, seed: int, T: int, check: bool) -> tuple[list[int], int, int]:
         rng = np.random.default_rng(seed)
         ag = Optimist(arms, f_inf=1.0, delta=0.2, eps=1.0)
         seq: list[int] = []
+        zs: list[float] = []
         viol = tot = 0
         for t in range(T):
             a = ag.select()
@@ -381,6 +414,9 @@ def _adaptive(budget: Budget) -> CheckResult:
                 th = np.array([xs[a] + z0 * sig])
             ag.update(a, th, float(f(th[0])))
             seq.append(a)
+            zs.append(float(th[0]))
+            if check and t + 1 in (2, T // 2, T):
+                lib_err[0] = max(lib_err[0], independent_index_error(seq, zs, ag))
             if check:
                 est = ag.estimates()
                 _, bonus = ag.thresholds_and_bonuses()
@@ -407,7 +443,9 @@ def _adaptive(budget: Budget) -> CheckResult:
         _, v, n_ = run(None, int(budget.rng("run", r).integers(2**31)), T, True)
         viol += v
         tot += n_
-    verdict = "erratum" if dependent else "inconclusive"
+    # the violation count is only meaningful if the agent's index is the one of (4.8)-(4.9)
+    agent_ok = lib_err[0] <= 1e-9
+    verdict = ("erratum" if dependent else "inconclusive") if agent_ok else "fails"
     return CheckResult(
         "numeric",
         verdict,
@@ -415,8 +453,11 @@ def _adaptive(budget: Budget) -> CheckResult:
         f"only in z_0 (pairs {pairs}) first choose different arms at t = {differ}, so Phi_t "
         f"depends on the samples and Thm 4.1.1 (fixed Q_k) does not give (A.16); empirically "
         f"(A.14) with exact mu(x) (quadrature) was violated in {viol} of {tot} (run, t, arm) "
-        f"triples ({runs} runs x T={T}) ({prov})",
+        f"triples ({runs} runs x T={T}); the agent's estimates, thresholds, bonuses and indices "
+        f"match a direct recomputation from its played arms and samples to {lib_err[0]:.1e} "
+        f"(at t = 2, T/2, T) ({prov})",
         details={
+            "agent_vs_direct_max_err": lib_err[0],
             "first_difference": differ,
             "violations": viol,
             "triples": tot,
