@@ -90,13 +90,18 @@ def test_matches_scipy_dblquad_2d_full_covariance():
 
 
 def test_matches_monte_carlo_3d():
-    """MC estimate of d_2 from 400k samples of Q; 6-sigma tolerance (false alarm < 1e-8)."""
+    """MC estimate of d_2 = E_Q[(p/q)^2] from 400k samples of Q; 6-sigma tolerance (false
+    alarm 2e-9 under the CLT; E_Q[(p/q)^4] is finite since 4 Sigma_q - 3 Sigma_p is PD).
+    The standard error is 0.0012 (0.1% of d_2 = 1.170), so an error of (6 + 3.1) SE = 0.011
+    in d_2 (0.0095 nats in D_2) is detected with probability >= 0.999."""
     rng = np.random.default_rng(7)
     p = Gaussian([0.2, 0.0, -0.1], [[1.0, 0.2, 0.0], [0.2, 0.9, 0.1], [0.0, 0.1, 1.1]])
     q = Gaussian([0.0, 0.1, 0.0], np.array([1.3, 1.2, 1.4]))
     z = q.sample(400_000, rng)
     w2 = np.exp(2 * (p.logpdf(z) - q.logpdf(z)))
     est, se = w2.mean(), w2.std(ddof=1) / math.sqrt(z.shape[0])
+    assert np.all(np.linalg.eigvalsh(4 * q.cov - 3 * p.cov) > 0)
+    assert se < 0.0013
     assert abs(est - exp_renyi_divergence(p, q, 2.0)) < 6 * se
 
 
