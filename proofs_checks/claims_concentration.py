@@ -422,6 +422,8 @@ def _index_sim(eps: float, delta: float, samples: tuple[np.ndarray, np.ndarray])
         bonus = C_LO * (d * L / _T) ** (eps / (1 + eps))
         bonus_printed = C_LO * (d_xt * L / _T) ** (eps / (1 + eps))
         lib_bonus = float(bounds.exploration_bonus(d, _T, L, eps, 1.0))
+        # ||f|| scales the bonus linearly ((4.9)); f = sigmoid has ||f|| = 1, so check 2.5 too
+        lib_bonus_f = float(bounds.exploration_bonus(d, _T, L, eps, 2.5)) / 2.5
         out.append(
             {
                 "candidate": name,
@@ -432,7 +434,7 @@ def _index_sim(eps: float, delta: float, samples: tuple[np.ndarray, np.ndarray])
                 "bonus_printed": bonus_printed,
                 "fail_correct": int(np.sum(est + bonus < mu)),
                 "fail_printed": int(np.sum(est + bonus_printed < mu)),
-                "lib_bonus_rel_diff": abs(lib_bonus - bonus) / bonus,
+                "lib_bonus_rel_diff": max(abs(lib_bonus - bonus), abs(lib_bonus_f - bonus)) / bonus,
                 "lcb_quantile_over_bonus": float(np.quantile(mu - est, 1 - delta)) / bonus,
             }
         )
