@@ -488,3 +488,35 @@ def test_realised_beta_infinite_divergence_is_inf_without_warnings():
     assert log_d[1] == pytest.approx(np.log(2.0))
     assert lid[1] == pytest.approx(2 * np.log(2) + np.log(np.pi**2 * 2 / 0.6))
     assert beta[1] == pytest.approx(np.sqrt(2.0 * lid[1] / 2.0))
+
+
+def test_log10_theorem_excess_huge_v_against_mpmath():
+    """The point of the log-space twins is log v_eps >> 709 (v_eps overflows float64);
+    there the float bounds module gives inf, so the reference is the theorem statements
+    (Thm 4.4.1 and 4.4.3, Delta_0 = 0) evaluated in mpmath at 40 digits."""
+    import mpmath
+
+    from mis_theory.experiments.lqg import (
+        log10_theorem_excess,
+        log10_theorem_excess_discretized,
+    )
+
+    mpmath.mp.dps = 40
+    T, K, delta, eps, log_v, f_inf = 5000, 100, 0.2, 0.5, 900.0, 1.0
+    e = mpmath.mpf(eps)
+    c2 = (1 + e) * (2 * mpmath.sqrt(2) + mpmath.mpf(5) / 3) * f_inf
+    v = mpmath.exp(log_v)
+    inner = v * (2 * mpmath.log(T) + mpmath.log(mpmath.pi**2 * K / (3 * mpmath.mpf(delta))))
+    ref = c2 * mpmath.mpf(T) ** (1 / (1 + e)) * inner ** (e / (1 + e))
+    got = log10_theorem_excess(T, K, delta, eps, log_v, f_inf)
+    assert got == pytest.approx(float(mpmath.log10(ref)), rel=1e-12)
+    d, kappa, L, D = 2, 3.0, 1.5, 1.0
+    k = mpmath.mpf(kappa)
+    inner = v * (
+        (2 + d / k) * mpmath.log(T) + d * mpmath.log(2) + mpmath.log(mpmath.pi**2 / (3 * delta))
+    )
+    ref = k / (k - 1) * L * D * d * mpmath.mpf(T) ** (1 - 1 / k) + c2 * mpmath.mpf(T) ** (
+        1 / (1 + e)
+    ) * inner ** (e / (1 + e))
+    got = log10_theorem_excess_discretized(T, d, kappa, delta, eps, log_v, f_inf, L, D)
+    assert got == pytest.approx(float(mpmath.log10(ref)), rel=1e-12)
