@@ -492,10 +492,20 @@ def test_ess_estimate_is_unreliable():
         for s in range(100)
     ]
     assert true / 2 < np.median(mc) < true * 2
-    # and it is consistent for a close pair: d_2 = e^{0.01}; 2e5 samples within 1%
-    e = ess_divergence_estimate(Gaussian(0.1, 1.0), q, 200_000, np.random.default_rng(1))
+    # and it is consistent for a close pair: d_2 = e^{0.01}; 2e5 samples within 6
+    # delta-method standard errors of mean(w^2)/mean(w)^2, from the closed-form moments
+    # E_Phi[w^k] = exp(k(k-1) m^2 / 2) (SE 3.2e-5; false alarm 2e-9 under the CLT; an error
+    # of (6 + 3.1) SE = 3.0e-4 is detected w.p. >= 0.999). The former tolerance (1%) also
+    # accepted d = 1, i.e. an estimator blind to the 0.01-nat divergence.
+    m = 0.1
+    e = ess_divergence_estimate(Gaussian(m, 1.0), q, 200_000, np.random.default_rng(1))
     assert e.consistent and e.variance_finite
-    assert e.d == pytest.approx(math.exp(0.01), rel=0.01)
+    mom = [math.exp(k * (k - 1) * m**2 / 2) for k in range(5)]
+    d2 = mom[2]
+    var = (mom[4] - mom[2] ** 2) + 4 * d2**2 * (mom[2] - 1) - 4 * d2 * (mom[3] - mom[2])
+    se = math.sqrt(var / e.n)
+    assert abs(e.d - d2) < 6 * se
+    assert abs(1.0 - d2) > 9.1 * se  # the test can tell d_2 from 1
 
 
 # ----------------------------------------------------------------------------- validation
