@@ -759,7 +759,11 @@ def _check_ess_estimator(budget: Budget) -> CheckResult:
     Decision rule (not a hypothesis test; deterministic given the seed): the caveat is
     confirmed if for the closest pair the median of d2_hat/d_2 is within 15% of 1, and for
     pairs with d_2 > t the estimator is below d_2 in every repetition (it is capped:
-    d2_hat <= t by Cauchy-Schwarz).
+    d2_hat <= t by Cauchy-Schwarz).  False alarm: the median of d2_hat/d_2 at dm = 0.25,
+    t = 100 is 0.9986 with a sampling sd of 1.7e-4 (4000 reps) or 5.7e-4 (400 reps, quick
+    budget; measured over 200 seeded batches), so the 15% window is more than 250 sd away
+    (false-alarm probability far below 1e-3); it detects a median bias of 15% or more.  The
+    library's ``renyi_from_ess`` is compared with the direct formula to 1e-10.
     """
     est = _lib_estimators()
     rng = budget.rng("ess")
