@@ -536,6 +536,14 @@ def _ess(budget: Budget) -> CheckResult:
     dm = 3 (d_2 = 8103) at t = 1e3 forces a huge downward error.  Library
     ``effective_sample_size`` and ``ess_divergence_estimate`` are compared with the direct
     computation.
+
+    False alarm (measured over 200 seeded batches; 60 at t = 1e5): for dm = 1.5 the medians
+    of d2_hat/d_2 are 0.743, 0.893, 0.960 at t = 1e3, 1e4, 1e5 with sd 0.046, 0.031, 0.016
+    at 40 repetitions, which made the step 1e4 -> 1e5 fail to increase with probability about
+    3% (1.9 sd).  dm = 1.5 therefore uses 4x the repetitions (160 at the standard budget: that
+    step is 3.8 sd, the convergence margin 0.96 - 0.9 is 7.5 sd, family-wise false alarm
+    about 1e-4; 80 at the quick budget: about 0.5%).  dm = 2 and 3 only compare first and
+    last medians (0.16 vs 0.71, 0.0001 vs 0.02: many sd apart).
     """
     import sympy as sp
     from scipy.special import logsumexp
@@ -551,6 +559,7 @@ def _ess(budget: Budget) -> CheckResult:
     proved = sp.simplify(gap - cross) == 0
     rng = budget.rng("ess")
     reps = min(budget.n(40, 20), 100)
+    reps_close = 4 * reps  # dm = 1.5: the monotonicity and convergence criteria (docstring)
     ts = (100, 1000, 10_000, 100_000)
     med: dict[float, list[float]] = {}
     max_over_t = 0.0
@@ -559,7 +568,7 @@ def _ess(budget: Budget) -> CheckResult:
         d2 = math.exp(dm**2)
         row = []
         for t in ts:
-            z = rng.standard_normal((reps, t))
+            z = rng.standard_normal((reps_close if dm == 1.5 else reps, t))
             lw = dm * z - 0.5 * dm**2
             dh = t * np.exp(logsumexp(2 * lw, axis=1) - 2 * logsumexp(lw, axis=1))
             max_over_t = max(max_over_t, float(np.max(dh / t)))
@@ -588,7 +597,8 @@ def _ess(budget: Budget) -> CheckResult:
     return CheckResult(
         "statistical",
         verdict,
-        f"P=N(dm,1), Q=N(0,1), median d2_hat/d2 over {reps} seeded reps at t={list(ts)}: {fmt}; "
+        f"P=N(dm,1), Q=N(0,1), median d2_hat/d2 over {reps} seeded reps ({reps_close} for "
+        f"dm=1.5) at t={list(ts)}: {fmt}; "
         f"max d2_hat/t = {max_over_t:.3f} <= 1 (sympy: ESS_hat >= 1, proved {proved}); library "
         f"ESS agrees to {lib_err:.1e}, ess_divergence_estimate(N(3,1)||N(0,1), n=1000) = "
         f"{est.d:.1f} vs d2 = {math.exp(9):.0f} (flagged consistent: {est.consistent}) ({prov})",
@@ -596,6 +606,7 @@ def _ess(budget: Budget) -> CheckResult:
             "medians": {str(k): v for k, v in med.items()},
             "t": list(ts),
             "reps": reps,
+            "reps_dm_1.5": reps_close,
             "max_ratio_to_t": max_over_t,
         },
         seed_says="consistent with the true Rényi divergence only for close enough target and "
