@@ -142,12 +142,25 @@ def exp_renyi_divergence(p: Gaussian, q: Gaussian, alpha: float) -> float:
 
 
 def kl_divergence(p: Gaussian, q: Gaussian) -> float:
-    r"""Kullback-Leibler divergence :math:`\mathrm{KL}(P\|Q) = \lim_{\alpha\to1} D_\alpha`."""
+    r"""Kullback-Leibler divergence :math:`\mathrm{KL}(P\|Q) = \lim_{\alpha\to1} D_\alpha`.
+
+    .. math::
+        \mathrm{KL}(P\|Q) = \tfrac12\bigl[\operatorname{tr}(\Sigma_Q^{-1}\Sigma_P)
+        + \Delta\mu^\top\Sigma_Q^{-1}\Delta\mu - d + \log\tfrac{|\Sigma_Q|}{|\Sigma_P|}\bigr],
+
+    the :math:`\alpha \to 1` limit of seed eq. (2.41) (and of the corrected (5.4)).
+    """
     return renyi_divergence(p, q, 1.0)
 
 
 def renyi_finite(p: Gaussian, q: Gaussian, alpha: float) -> bool:
-    r"""True iff :math:`D_\alpha(P\|Q) < \infty`, i.e. :math:`\alpha\Sigma_Q + (1-\alpha)\Sigma_P \succ 0`."""
+    r"""True iff :math:`D_\alpha(P\|Q) < \infty`, i.e. :math:`\alpha\Sigma_Q + (1-\alpha)\Sigma_P \succ 0`.
+
+    .. math:: \Sigma_\alpha = \alpha\Sigma_Q + (1-\alpha)\Sigma_P \succ 0
+
+    is the condition under which the integral of seed eq. (2.41) converges (the
+    :math:`\Sigma_\alpha` of seed eq. (5.4)).
+    """
     a = check_alpha(alpha)
     lam, _ = whitened_spectrum(p, q)
     return bool(np.all(1.0 - (a - 1.0) * (lam - 1.0) > 0.0))
@@ -156,7 +169,8 @@ def renyi_finite(p: Gaussian, q: Gaussian, alpha: float) -> bool:
 def renyi_divergence_matrix(
     targets: GaussianBatch, behaviours: GaussianBatch, alpha: float
 ) -> NDArray[np.float64]:
-    r"""Pairwise :math:`D_\alpha(P_k\|Q_j)` for K targets and J behaviours.
+    r"""Pairwise :math:`D_\alpha(P_k\|Q_j)` for K targets and J behaviours (seed eq. (5.4),
+    corrected quadratic coefficient :math:`\alpha/2`: erratum ``eq-5.4-gaussian-renyi``).
 
     Parameters
     ----------
@@ -180,7 +194,10 @@ def renyi_divergence_matrix(
     """
     a = check_alpha(alpha)
     if not isinstance(targets, GaussianBatch) or not isinstance(behaviours, GaussianBatch):
-        raise TypeError("targets and behaviours must be GaussianBatch instances")
+        raise TypeError(
+            "targets and behaviours must be GaussianBatch instances (GaussianBatch(means, covs)), "
+            f"got {type(targets).__name__} and {type(behaviours).__name__}"
+        )
     if targets.dim != behaviours.dim:
         raise ValueError(
             f"targets have dimension {targets.dim} but behaviours {behaviours.dim}; they must match"
