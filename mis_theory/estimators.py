@@ -58,7 +58,8 @@ def _as_float_array(x: ArrayLike, name: str) -> NDArray[np.float64]:
             f"{name} must be a real array-like of numbers, got {type(x).__name__}"
         ) from exc
     if np.isnan(arr).any():
-        raise ValueError(f"{name} contains NaN; pass finite numbers (log-densities may be -inf)")
+        hint = " (log-densities may be -inf)" if name.startswith("log_") else ""
+        raise ValueError(f"{name} contains NaN; pass real numbers{hint}")
     return arr
 
 
