@@ -292,7 +292,8 @@ def _logsumexp_neg(a: NDArray[np.float64], axis: int = -1) -> NDArray[np.float64
         m = np.where(empty, 0.0, m)
     s = np.sum(np.exp(a - m), axis=axis, keepdims=True)
     with np.errstate(divide="ignore"):
-        out = -(m + np.log(s))  # s == 0 exactly where the slice is empty: -log 0 = +inf
+        # s == 0 exactly where the slice is empty: -log 0 = +inf; "+ 0.0" turns -0.0 into 0.0
+        out = -(m + np.log(s)) + 0.0
     return np.squeeze(out, axis=axis)
 
 
@@ -1521,7 +1522,9 @@ def renyi_monte_carlo(
     rng = check_generator(rng)
     conf = check_probability(confidence, "confidence")
     if sampler not in ("defensive", "target", "behaviour"):
-        raise ValueError(f"sampler must be 'envelope', 'target' or 'behaviour', got {sampler!r}")
+        raise ValueError(
+            f"sampler must be 'defensive' (the default), 'target' or 'behaviour', got {sampler!r}"
+        )
     zq = float(stats.norm.ppf(0.5 * (1.0 + conf)))
     if not _mixture_order_finite(p, q, a):
         return MonteCarloResult(

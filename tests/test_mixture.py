@@ -613,3 +613,17 @@ def test_log_harmonic_mean_bound_accepts_zero_and_inf():
     out = log_harmonic_mean_bound([0.0, np.inf, 1.0], [0.25, 0.25, 0.5])
     assert float(out) == pytest.approx(-math.log(0.25 + 0.5 * math.exp(-1.0)), rel=1e-14)
     assert float(log_harmonic_mean_bound([np.inf, np.inf], [0.5, 0.5])) == math.inf
+
+
+def test_monte_carlo_sampler_error_names_the_accepted_values():
+    """The message listed 'envelope', which is not accepted; the default is 'defensive'."""
+    p = Gaussian(0.0, 1.0)
+    with pytest.raises(ValueError, match="'defensive' \\(the default\\), 'target' or 'behaviour'"):
+        renyi_monte_carlo(p, p, 2.0, 10, np.random.default_rng(0), sampler="envelope")
+
+
+def test_harmonic_bound_of_identical_distributions_is_plus_zero():
+    """D(P||P) = 0 exactly, printed as 0.0 (was -0.0 from -logsumexp([0]))."""
+    p = Gaussian(0.3, 2.0)
+    D = harmonic_mean_bound(p, GaussianMixture([1.0], [p]), 2.0).D
+    assert D == 0.0 and math.copysign(1.0, D) == 1.0
