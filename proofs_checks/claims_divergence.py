@@ -923,6 +923,7 @@ def _check_affine(budget: Budget) -> CheckResult:
     # 2-D: library closed form under random invertible A (and a grid check of one case)
     rng = budget.rng("affine-2d")
     errs2 = []
+    grid_case: tuple[float, tuple] | None = None
     for _ in range(budget.n(20, minimum=5)):
         A = rng.normal(size=(2, 2))
         while abs(np.linalg.det(A)) < 0.2:
@@ -937,6 +938,15 @@ def _check_affine(budget: Budget) -> CheckResult:
         P, Q = lib.Gaussian(mp_, cp), lib.Gaussian(mq, cq)
         TP, TQ = lib.Gaussian(A @ mp_ + b, A @ cp @ A.T), lib.Gaussian(A @ mq + b, A @ cq @ A.T)
         errs2.append(_rel(lib.renyi_divergence(TP, TQ, alpha), lib.renyi_divergence(P, Q, alpha)))
+        # the tensor Gauss-Legendre grid (<= 50 panels per axis over +-12 sd) resolves a
+        # Gaussian only if it is not much thinner than its per-axis extent: the grid check
+        # uses the drawn case whose covariances (before and after A) are best conditioned
+        # (an ill-conditioned draw gave a quadrature error of 3e-5 at the quick budget, seed 6)
+        worst_cond = max(np.linalg.cond(c) for c in (cp, cq, A @ cp @ A.T, A @ cq @ A.T))
+        if grid_case is None or worst_cond < grid_case[0]:
+            grid_case = (worst_cond, (A, b, cp, cq, mp_, mq, alpha))
+    assert grid_case is not None
+    grid_cond, (A, b, cp, cq, mp_, mq, alpha) = grid_case
     grid_err = _rel(
         renyi_grid_2d(gauss(A @ mp_ + b, A @ cp @ A.T), gauss(A @ mq + b, A @ cq @ A.T), alpha),
         renyi_grid_2d(gauss(mp_, cp), gauss(mq, cq), alpha),
@@ -952,7 +962,12 @@ def _check_affine(budget: Budget) -> CheckResult:
         "holds" if ok2 else "fails",
         f"1-D quadrature (mixture P, Gaussian Q, z -> a z + b): max rel diff "
         f"{max(out.values('err')):.2g} over {out.n} cases; 2-D mis_theory closed form under "
-        f"{len(errs2)} random invertible A: max rel diff {max(errs2):.2g}; 2-D grid quadrature: "
-        f"{grid_err:.2g}",
-        {"examples_1d": out.n, "max_rel_err_2d": max(errs2), "grid_rel_err": grid_err},
+        f"{len(errs2)} random invertible A: max rel diff {max(errs2):.2g}; 2-D grid quadrature "
+        f"(best-conditioned case, condition number {grid_cond:.3g}): {grid_err:.2g}",
+        {
+            "examples_1d": out.n,
+            "max_rel_err_2d": max(errs2),
+            "grid_rel_err": grid_err,
+            "grid_case_condition": grid_cond,
+        },
     )
