@@ -73,7 +73,8 @@ def whitened_spectrum(p: Gaussian, q: Gaussian) -> tuple[NDArray[np.float64], ND
     _check_pair(p, q)
     delta = p.mean - q.mean
     if p.is_diagonal and q.is_diagonal:
-        return p.variances / q.variances, delta / np.sqrt(q.variances)
+        with np.errstate(over="ignore", under="ignore"):  # ratios beyond float range: inf / 0
+            return p.variances / q.variances, delta / np.sqrt(q.variances)
     lq = q.chol
     a = solve_triangular(lq, p.chol, lower=True, check_finite=False)  # L_Q^{-1} L_P
     s = a @ a.T
@@ -84,22 +85,42 @@ def whitened_spectrum(p: Gaussian, q: Gaussian) -> tuple[NDArray[np.float64], ND
 
 
 def _divergence_from_spectrum(
-    lam: NDArray[np.float64], y2: NDArray[np.float64], alpha: float, axis: int = -1
+    lam: NDArray[np.float64],
+    y2: NDArray[np.float64],
+    alpha: float,
+    axis: int = -1,
+    loglam: NDArray[np.float64] | None = None,
 ) -> NDArray[np.float64]:
-    """Vectorised core: lam and y2 (squared whitened gaps) broadcast; reduce over ``axis``."""
+    r"""Vectorised core: lam and y2 (squared whitened gaps) broadcast; reduce over ``axis``.
+
+    ``loglam`` (optional) is :math:`\log\lambda` computed without forming :math:`\lambda`
+    (for diagonal pairs, ``log var_P - log var_Q``), exact where :math:`\lambda` itself
+    overflows to ``inf`` or underflows to 0 (variance ratios beyond 1e308).
+    """
     u = alpha - 1.0
-    denom = 1.0 - u * (lam - 1.0)  # = alpha + (1 - alpha) * lam
-    finite = np.all(denom > 0.0, axis=axis)
-    safe = np.where(denom > 0.0, denom, 1.0)
-    quad = 0.5 * alpha * np.sum(y2 / safe, axis=axis)
-    if u == 0.0:
-        logterm = 1.0 - lam
-    else:
-        logterm = np.log1p(np.where(denom > 0.0, u * (1.0 - lam), 0.0)) / u
-    with np.errstate(divide="ignore"):
-        loglam = np.log(lam)
-    det = -0.5 * np.sum(logterm + loglam, axis=axis)
-    out = quad + det
+    # overflow means a term beyond float range (the divergence is then +inf, or the term is
+    # masked below); log 0 = -inf is intended
+    with np.errstate(over="ignore", divide="ignore"):
+        if loglam is None:
+            loglam = np.log(lam)
+        big = np.isinf(lam)  # lam overflowed; only alpha < 1 keeps the divergence finite then
+        denom = np.ones_like(lam) if u == 0.0 else 1.0 - u * (lam - 1.0)  # alpha + (1-alpha) lam
+        ok = denom > 0.0
+        finite = np.all(ok, axis=axis)
+        safe = np.where(ok, denom, 1.0)
+        if np.isinf(y2).any():  # a gap beyond float range: inf / inf would be NaN, make it inf
+            safe = np.where(np.isinf(y2) & np.isinf(safe), 1.0, safe)
+        quad = 0.5 * alpha * np.sum(y2 / safe, axis=axis)
+        if u == 0.0:
+            logterm = 1.0 - lam
+        else:
+            # u (1 - lam) overflows only where masked (denom <= 0) or lam = inf
+            logterm = np.log1p(np.where(ok & ~big, u * (1.0 - np.where(big, 1.0, lam)), 0.0)) / u
+            if u < 0.0 and big.any():
+                # log(alpha + (1 - alpha) lam) = log(1 - alpha) + log lam + O(1/lam), lam > 1e308
+                logterm = np.where(big & ok, (math.log(-u) + loglam) / u, logterm)
+        det = -0.5 * np.sum(logterm + loglam, axis=axis)
+        out = quad + det
     # Round-off can make a true zero come out as -1e-17; the divergence is non-negative.
     out = np.maximum(out, 0.0)
     return np.where(finite, out, np.inf)
@@ -128,7 +149,10 @@ def renyi_divergence(p: Gaussian, q: Gaussian, alpha: float) -> float:
     """
     a = check_alpha(alpha)
     lam, y = whitened_spectrum(p, q)
-    return float(_divergence_from_spectrum(lam, y * y, a))
+    loglam = np.log(p.variances) - np.log(q.variances) if p.is_diagonal and q.is_diagonal else None
+    with np.errstate(over="ignore"):  # a gap beyond float range: y^2 = inf
+        y2 = y * y
+    return float(_divergence_from_spectrum(lam, y2, a, loglam=loglam))
 
 
 def exp_renyi_divergence(p: Gaussian, q: Gaussian, alpha: float) -> float:

@@ -311,3 +311,41 @@ def test_bad_inputs_raise_naming_the_argument(call, exc, match):
     """Bad orders, types and dimensions raise ValueError/TypeError naming the argument."""
     with pytest.raises(exc, match=match):
         call()
+
+
+def _mp_closed_form_1d(dm, vp, vq, alpha, dps=50):
+    """1-D Gaussian D_alpha at ``dps`` digits from the variances themselves (the corrected
+    seed eq. (5.4), independent of the whitened-spectrum code path)."""
+    with mp.workdps(dps):
+        vp, vq, a, dm = mp.mpf(vp), mp.mpf(vq), mp.mpf(alpha), mp.mpf(dm)
+        if a == 1:
+            return 0.5 * (vp / vq + dm**2 / vq - 1 + mp.log(vq / vp))
+        sa = a * vq + (1 - a) * vp
+        if sa <= 0:
+            return mp.inf
+        return a * dm**2 / (2 * sa) - mp.log(sa / (vp ** (1 - a) * vq**a)) / (2 * (a - 1))
+
+
+@pytest.mark.parametrize(
+    ("vp", "vq", "alpha"),
+    [
+        (1e12, 1e-300, 0.5),  # ratio 1e312 overflows: was NaN with a RuntimeWarning
+        (1e300, 1e-12, 0.5),
+        (1e300, 1e-300, 0.9),  # ratio 1e600: was NaN
+        (1e-300, 1e12, 2.0),  # ratio 1e-312 is subnormal (log taken from the variances)
+        (1e-300, 1.0, 1.0),
+        (1e300, 1e-300, 2.0),  # genuinely infinite
+        (1.0, 1e-300, 1e9),
+    ],
+)
+def test_variance_ratios_beyond_float_range(vp, vq, alpha):
+    """Variance ratios beyond 1e308: no NaN, no RuntimeWarning, and the value of the mpmath
+    closed form (inf only where it is infinite or beyond float range)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = renyi_divergence(Gaussian(0.0, vp), Gaussian(1.0, vq), alpha)
+    ref = _mp_closed_form_1d(-1.0, vp, vq, alpha)
+    if mp.isinf(ref) or ref > 1.7e308:
+        assert got == math.inf
+    else:
+        assert got == pytest.approx(float(ref), rel=1e-12)
