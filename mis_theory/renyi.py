@@ -226,46 +226,64 @@ def renyi_divergence_matrix(
         raise ValueError(
             f"targets have dimension {targets.dim} but behaviours {behaviours.dim}; they must match"
         )
-    K, J, d = targets.n, behaviours.n, targets.dim
+    K, J = targets.n, behaviours.n
     out = np.empty((K, J))
     if targets.is_diagonal and behaviours.is_diagonal:
-        vp, vq = targets.variances, behaviours.variances
-        same = (
-            targets.shared_covariance
-            and behaviours.shared_covariance
-            and np.array_equal(vp[0], vq[0])
-        )
-        block = max(1, int(2_000_000 // max(1, J * d)))
-        if same:
-            scale = 0.5 * a / vq[0]
-            for s in range(0, K, block):
-                e = min(K, s + block)
-                diff = targets.means[s:e, None, :] - behaviours.means[None, :, :]
-                out[s:e] = np.sum(diff * diff * scale, axis=-1)
-            return out
-        # sum_i log(lam_i) separates into log|Sigma_P| - log|Sigma_Q|; only log1p is pairwise.
-        u = a - 1.0
-        inv_vq = 1.0 / vq
-        logdet_gap = targets.logdets[:, None] - behaviours.logdets[None, :]
-        for s in range(0, K, block):
-            e = min(K, s + block)
-            lam = vp[s:e, None, :] * inv_vq[None, :, :]
-            diff = targets.means[s:e, None, :] - behaviours.means[None, :, :]
-            denom = 1.0 - u * (lam - 1.0)
-            ok = denom > 0.0
-            finite = np.all(ok, axis=-1)
-            safe = np.where(ok, denom, 1.0)
-            quad = (0.5 * a) * np.einsum("kjd,kjd->kj", diff * diff, inv_vq[None, :, :] / safe)
-            if u == 0.0:
-                logterm = np.sum(1.0 - lam, axis=-1)
-            else:
-                logterm = np.sum(np.log1p(np.where(ok, u * (1.0 - lam), 0.0)), axis=-1) / u
-            block_out = np.maximum(quad - 0.5 * (logterm + logdet_gap[s:e]), 0.0)
-            out[s:e] = np.where(finite, block_out, np.inf)
-        return out
+        # a term that overflows is a divergence beyond float range: +inf, without a warning
+        with np.errstate(over="ignore"):
+            return _matrix_diagonal(targets, behaviours, a, out)
     for k in range(K):
         pk = targets[k]
         for j in range(J):
             lam, y = whitened_spectrum(pk, behaviours[j])
             out[k, j] = _divergence_from_spectrum(lam, y * y, a)
     return out
+
+
+def _matrix_diagonal(
+    targets: GaussianBatch, behaviours: GaussianBatch, a: float, out: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Diagonal fast path of :func:`renyi_divergence_matrix` (fills and returns ``out``)."""
+    K, J, d = targets.n, behaviours.n, targets.dim
+    vp, vq = targets.variances, behaviours.variances
+    same = (
+        targets.shared_covariance and behaviours.shared_covariance and np.array_equal(vp[0], vq[0])
+    )
+    block = max(1, int(2_000_000 // max(1, J * d)))
+    if same:
+        half_a, var = 0.5 * a, vq[0]  # divide last: 0 gap / tiny variance is 0, never 0 * inf
+        for s in range(0, K, block):
+            e = min(K, s + block)
+            diff = targets.means[s:e, None, :] - behaviours.means[None, :, :]
+            out[s:e] = np.sum(diff * diff * half_a / var, axis=-1)
+        return out
+    # sum_i log(lam_i) separates into log|Sigma_P| - log|Sigma_Q|; only log1p is pairwise.
+    u = a - 1.0
+    inv_vq = 1.0 / vq
+    logdet_gap = targets.logdets[:, None] - behaviours.logdets[None, :]
+    # variance ratios beyond float range (lam = inf): the slow, overflow-safe path
+    extreme = float(np.max(vp)) * float(np.max(inv_vq)) > 1e300 or not np.isfinite(inv_vq).all()
+    if extreme:
+        return _matrix_pairwise(targets, behaviours, a)
+    for s in range(0, K, block):
+        e = min(K, s + block)
+        lam = vp[s:e, None, :] * inv_vq[None, :, :]
+        diff = targets.means[s:e, None, :] - behaviours.means[None, :, :]
+        denom = 1.0 - u * (lam - 1.0)
+        ok = denom > 0.0
+        finite = np.all(ok, axis=-1)
+        safe = np.where(ok, denom, 1.0)
+        quad = (0.5 * a) * np.einsum("kjd,kjd->kj", diff * diff, inv_vq[None, :, :] / safe)
+        if u == 0.0:
+            logterm = np.sum(1.0 - lam, axis=-1)
+        else:
+            logterm = np.sum(np.log1p(np.where(ok, u * (1.0 - lam), 0.0)), axis=-1) / u
+        block_out = np.maximum(quad - 0.5 * (logterm + logdet_gap[s:e]), 0.0)
+        out[s:e] = np.where(finite, block_out, np.inf)
+    return out
+
+
+def _matrix_pairwise(targets: GaussianBatch, behaviours: GaussianBatch, a: float) -> NDArray:
+    """Pair by pair with :func:`renyi_divergence` (overflow-safe, slow): for diagonal batches
+    whose variance ratios leave float range."""
+    return np.array([[renyi_divergence(pk, qj, a) for qj in behaviours] for pk in targets])

@@ -349,3 +349,24 @@ def test_variance_ratios_beyond_float_range(vp, vq, alpha):
         assert got == math.inf
     else:
         assert got == pytest.approx(float(ref), rel=1e-12)
+
+
+def test_matrix_extreme_variances_no_nan_no_warning():
+    """Diagonal matrix paths at variance ratios beyond float range: entries equal the scalar
+    function (itself checked against mpmath above), no warning; the shared-covariance path
+    gave NaN for a zero gap at a tiny variance and a huge order (0 * inf), the general path
+    inf instead of the finite D (358.5 nats for var 1e12 vs 1e-300 at alpha 0.5)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        shared = renyi_divergence_matrix(
+            GaussianBatch([0.0, 1.0], 1e-300), GaussianBatch([0.0, -1.0], 1e-300), 1e9
+        )
+        assert shared[0, 0] == 0.0 and np.all(np.isinf([shared[0, 1], shared[1, 0]]))
+        bt = GaussianBatch([0.0, 1.0], [1e12, 2e12])
+        bb = GaussianBatch([0.0, -1.0, 3.0], [1e-300, 2e-300, 1.0])
+        for alpha in (0.5, 1.0, 2.0):
+            mat = renyi_divergence_matrix(bt, bb, alpha)
+            ref = [[renyi_divergence(bt[k], bb[j], alpha) for j in range(3)] for k in range(2)]
+            np.testing.assert_allclose(mat, ref, rtol=1e-12)
+    ref = _mp_closed_form_1d(0.0, 1e12, 1e-300, 0.5)
+    assert renyi_divergence_matrix(bt, bb, 0.5)[0, 0] == pytest.approx(float(ref), rel=1e-12)
