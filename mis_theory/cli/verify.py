@@ -10,6 +10,7 @@ Exit status 0 when no claim ``fails``, 1 otherwise, 2 on a usage error.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from typing import Any
 
@@ -96,18 +97,24 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.no_progress and (args.progress or sys.stderr.isatty()),
     )
     to_stdout = args.json_path == "-"
-    text_stream = sys.stderr if to_stdout else sys.stdout
-    if not args.quiet:
-        print(format_table(report), file=text_stream)
-        print(file=text_stream)
-    print(format_summary(report), file=text_stream)
-    if to_stdout:
-        sys.stdout.write(to_json(report) + "\n")
-        sys.stdout.flush()
-    elif args.json_path:
+    # Report files first: a closed stdout (``| head``) must not lose them.
+    if args.json_path and not to_stdout:
         write_json(report, args.json_path)
-        print(f"JSON report: {args.json_path}", file=sys.stderr)
     if args.markdown_path:
         write_markdown(report, args.markdown_path)
-        print(f"Markdown report: {args.markdown_path}", file=sys.stderr)
+    try:
+        text_stream = sys.stderr if to_stdout else sys.stdout
+        if not args.quiet:
+            print(format_table(report), file=text_stream)
+            print(file=text_stream)
+        print(format_summary(report), file=text_stream)
+        if to_stdout:
+            sys.stdout.write(to_json(report) + "\n")
+            sys.stdout.flush()
+        elif args.json_path:
+            print(f"JSON report: {args.json_path}", file=sys.stderr)
+        if args.markdown_path:
+            print(f"Markdown report: {args.markdown_path}", file=sys.stderr)
+    except BrokenPipeError:  # `| head`: the files are written, keep the exit status
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115
     return report.exit_status
