@@ -13,6 +13,7 @@ r"""Claims of seed Lemma 4.4.1 and its proof, eqs. (A.26)-(A.33).
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -202,9 +203,24 @@ def _smoothed(J, xi: float, sig: float, kinks=()) -> float:
 
     pts = sorted(k for k in kinks if xi - 12 * sig < k < xi + 12 * sig)
     f = lambda th: J(th) * math.exp(-0.5 * ((th - xi) / sig) ** 2) / (_SQ2PI * sig)  # noqa: E731
-    return integrate.quad(
-        f, xi - 14 * sig, xi + 14 * sig, points=pts or None, limit=400, epsabs=1e-14, epsrel=1e-13
-    )[0]
+    # quad may warn that round-off stops it short of epsrel = 1e-13; its own error estimate is
+    # what matters for the finite differences below (h = 1e-4), so check that instead.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", integrate.IntegrationWarning)
+        val, err = integrate.quad(
+            f,
+            xi - 14 * sig,
+            xi + 14 * sig,
+            points=pts or None,
+            limit=400,
+            epsabs=1e-14,
+            epsrel=1e-13,
+        )
+    if err > 1e-11:
+        raise AssertionError(
+            f"smoothing quadrature error {err:.2g} too large for the finite differences"
+        )
+    return val
 
 
 @claim(_ID_U2, **_META_U2)
