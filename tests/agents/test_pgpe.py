@@ -13,6 +13,7 @@ from mis_theory.agents.pgpe import (
     pgpe_gradient,
     search_learning_rate,
 )
+from proofs_checks.statistical.binomial import rate_test
 
 THETA_STAR = np.array([0.6, -0.3])
 SCALE = 8.0
@@ -99,29 +100,62 @@ def test_optimal_baseline_formula_by_brute_force():
         assert bj[j] == pytest.approx(grid[np.argmin(cj)], abs=2e-4)
 
 
+# Behaviour claims below are "a run succeeds with probability >= 1 - P0", checked on R seeded
+# independent runs (SeedSequence(seed).spawn(R)) by the exact one-sided binomial test of
+# H0: failure rate <= P0 (proofs_checks.statistical.binomial.rate_test, false alarm 1e-3).
+R_RUNS, P0 = 40, 0.05  # critical count 8 failures; detects a failure rate >= 0.277 w.p. 0.9
+
+
+def _assert_failure_rate(failed, what):
+    test = rate_test(int(np.sum(failed)), len(failed), P0, false_alarm=1e-3)
+    assert test.k_crit == 8 and test.min_detectable == pytest.approx(0.277, abs=1e-3)
+    assert not test.reject, f"{what}: {test.summary()}"
+
+
 @pytest.mark.parametrize("natural", [True, False])
 def test_pgpe_climbs_concave_quadratic(natural):
-    """From mu_0 = 0, PGPE reaches theta* within 0.1 after 3000 episodes (N = 10)."""
-    agent = PGPE(
-        [0.0, 0.0],
-        [0.2, 0.2],
-        learning_rate=1.0 if natural else 0.05,
-        batch_size=10,
-        natural=natural,
-    )
-    run_agent(agent, quadratic_payoff, 3000, np.random.default_rng(4))
-    assert np.linalg.norm(agent.mean - THETA_STAR) < 0.1
-    # the curve of means moves monotonically closer on average
-    hist = agent.mean_history
-    d = np.linalg.norm(hist - THETA_STAR, axis=1)
-    assert d[-50:].mean() < 0.25 * d[0]
+    """From mu_0 = 0, PGPE reaches theta* within 0.1 after 3000 episodes (N = 10), and the
+    mean distance over the last 50 updates is below 1/4 of the initial one.
+
+    A run fails if either does not hold. 40 seeded runs, exact one-sided binomial test of
+    H0: failure rate <= 0.05 (false alarm <= 1e-3; rejects at >= 8 failures); a failure rate
+    >= 0.277 is detected with probability >= 0.9 (a PGPE that does not climb fails every run).
+    Pilot (40 other seeds): natural 1/40 failures (final distance 0.108), vanilla 0/40.
+    (Was: one seed, no error rate.)
+    """
+    failed = []
+    for ss in np.random.SeedSequence(4).spawn(R_RUNS):
+        agent = PGPE(
+            [0.0, 0.0],
+            [0.2, 0.2],
+            learning_rate=1.0 if natural else 0.05,
+            batch_size=10,
+            natural=natural,
+        )
+        run_agent(agent, quadratic_payoff, 3000, np.random.default_rng(ss))
+        d = np.linalg.norm(agent.mean_history - THETA_STAR, axis=1)
+        ok = np.linalg.norm(agent.mean - THETA_STAR) < 0.1 and d[-50:].mean() < 0.25 * d[0]
+        failed.append(not ok)
+    _assert_failure_rate(failed, f"PGPE natural={natural} climb")
 
 
 def test_pgpe_learns_std_down_near_optimum():
-    agent = PGPE(THETA_STAR.copy(), [0.5, 0.5], learning_rate=0.5, batch_size=20, learn_std=True)
-    run_agent(agent, quadratic_payoff, 4000, np.random.default_rng(5))
-    assert np.all(agent.std < 0.25)
-    assert np.linalg.norm(agent.mean - THETA_STAR) < 0.15
+    """Started at theta* with std 0.5, learn_std PGPE (4000 episodes, N = 20) ends with both
+    stds below 0.25 and the mean within 0.15 of theta*.
+
+    A run fails if either does not hold. 40 seeded runs, same binomial design as above
+    (H0: failure rate <= 0.05; false alarm <= 1e-3; detects a rate >= 0.277 w.p. 0.9).
+    Pilot (40 other seeds): 0/40 failures. (Was: one seed, no error rate.)
+    """
+    failed = []
+    for ss in np.random.SeedSequence(5).spawn(R_RUNS):
+        agent = PGPE(
+            THETA_STAR.copy(), [0.5, 0.5], learning_rate=0.5, batch_size=20, learn_std=True
+        )
+        run_agent(agent, quadratic_payoff, 4000, np.random.default_rng(ss))
+        ok = np.all(agent.std < 0.25) and np.linalg.norm(agent.mean - THETA_STAR) < 0.15
+        failed.append(not ok)
+    _assert_failure_rate(failed, "PGPE learn_std")
 
 
 def test_bounds_projection_and_tokens():
