@@ -10,6 +10,7 @@ from scipy import stats
 
 from mis_theory.agents.base import run_agent
 from mis_theory.agents.hoo import HOO
+from proofs_checks.statistical.binomial import rate_test
 
 X1 = 0.3701
 X2 = np.array([0.62, 0.27])
@@ -101,36 +102,71 @@ def test_relative_split_alternates_on_a_long_box():
     np.testing.assert_array_equal(agent._hi[gc], [0.0, 10.0])  # then axis 1
 
 
-def test_hoo_1d_regret_sublinear():
-    """Bernoulli rewards, mean 0.9 - 1.5 |x - 0.3701| on [0, 1].
+# Behaviour claims are checked on R_RUNS seeded independent runs (SeedSequence(seed).spawn(R),
+# one child stream for the agent and one for the payoffs) by exact one-sided binomial tests of
+# H0: failure rate <= p0 (proofs_checks.statistical.binomial.rate_test, false alarm 1e-3 each).
+# Two designs, because the conditions differ in how often a correct HOO misses them:
+#   ROBUST, p0 = 1e-4: every run must pass (critical count 1; false alarm
+#       1 - (1 - 1e-4)^10 = 1.0e-3); a failure rate >= 0.206 is detected w.p. 0.9.
+#   CONCENTRATION, p0 = 0.2: a correct HOO misses these thresholds in about 1 run in 8 (pilot
+#       on 16 other seeds: 2/16 for each problem, the 1-D misses at median distance 0.050 and
+#       0.054), so rejecting at >= 7/10 failures (false alarm 8.6e-4); a failure rate >= 0.81
+#       is detected w.p. 0.9 (a HOO that does not concentrate fails every run).
+R_RUNS = 10
+P0_ROBUST, P0_CONC = 1e-4, 0.2
 
-    Over an 8-fold longer horizon the regret grows by less than 8^0.85 = 5.9 (a linear
-    regret grows by 8), and the last 500 arms concentrate within 0.05 of the maximiser.
+
+def _check_rate(failed, p0, k_crit, what):
+    test = rate_test(int(np.sum(failed)), len(failed), p0, false_alarm=1e-3)
+    assert test.k_crit == k_crit, test.summary()
+    assert not test.reject, f"{what}: {test.summary()}"
+
+
+def test_hoo_1d_regret_sublinear():
+    """Bernoulli rewards, mean 0.9 - 1.5 |x - 0.3701| on [0, 1], 3000 rounds.
+
+    ROBUST (all 10 runs, H0 rate <= 1e-4, false alarm 1e-3, detects >= 0.206): over an
+    8-fold longer horizon the regret grows by less than 8^0.85 = 5.9 (a linear regret grows
+    by 8), and the regret is far below half that of uniform play (expected gap 0.35).
+    CONCENTRATION (H0 rate <= 0.2, reject at >= 7/10 failures, false alarm 8.6e-4, detects
+    >= 0.81): the median distance of the last 500 arms to the maximiser is < 0.05.
+    (Was: one seed, no error rate.) Pilot, 16 other seeds: 0/16 and 2/16 failures.
     """
-    agent = HOO([[0.0, 1.0]], nu1=1.5, rng=np.random.default_rng(0))
-    res = run_agent(agent, bernoulli(mu1), 3000, np.random.default_rng(100))
-    regret = np.cumsum([0.9 - mu1(x) for x in res.thetas])
-    assert regret[2999] / regret[374] < 8**0.85
-    assert np.median(np.abs(res.thetas[-500:, 0] - X1)) < 0.05
-    # far better than uniform random play (expected gap 0.9 - E mu = 0.35)
-    assert regret[2999] < 0.35 * 3000 / 2
+    robust, conc = [], []
+    for ss in np.random.SeedSequence(0).spawn(R_RUNS):
+        s_agent, s_pay = ss.spawn(2)
+        agent = HOO([[0.0, 1.0]], nu1=1.5, rng=np.random.default_rng(s_agent))
+        res = run_agent(agent, bernoulli(mu1), 3000, np.random.default_rng(s_pay))
+        regret = np.cumsum([0.9 - mu1(x) for x in res.thetas])
+        robust.append(not (regret[2999] / regret[374] < 8**0.85 and regret[2999] < 0.35 * 1500))
+        conc.append(not np.median(np.abs(res.thetas[-500:, 0] - X1)) < 0.05)
+    _check_rate(robust, P0_ROBUST, 1, "HOO 1-D sublinear regret")
+    _check_rate(conc, P0_CONC, 7, "HOO 1-D concentration at the maximiser")
 
 
 def test_hoo_2d_finds_maximiser():
-    """2-D cone 0.9 - 2 ||x - x*|| on [0, 1]^2, Bernoulli rewards, nu1 = 1.
+    """2-D cone 0.9 - 2 ||x - x*|| on [0, 1]^2, Bernoulli rewards, nu1 = 1, 3000 rounds.
 
     (nu1 = 1 is below the worst-case diameter bound 2 sqrt(2) of the theory, and explores
-    less.)  Regret grows by less than 8^0.85 over an 8-fold horizon, the mean gap of the
-    last 1000 rounds is below 0.6 times that of the first 1000, and the median of the last
-    1000 arms lies within 0.05 of the maximiser.
+    less.)  ROBUST (all 10 runs, H0 rate <= 1e-4, false alarm 1e-3, detects >= 0.206):
+    regret grows by less than 8^0.85 over an 8-fold horizon, and the median of the last
+    1000 arms lies within 0.05 of the maximiser. CONCENTRATION (H0 rate <= 0.2, reject at
+    >= 7/10 failures, false alarm 8.6e-4, detects >= 0.81): the mean gap of the last 1000
+    rounds is below 0.6 times that of the first 1000. (Was: one seed, no error rate.)
+    Pilot, 16 other seeds: 0/16 and 2/16 failures.
     """
-    agent = HOO([[0.0, 1.0], [0.0, 1.0]], nu1=1.0, rng=np.random.default_rng(0))
-    res = run_agent(agent, bernoulli(mu2), 3000, np.random.default_rng(7))
-    gaps = np.array([0.9 - mu2(x) for x in res.thetas])
-    regret = np.cumsum(gaps)
-    assert regret[2999] / regret[374] < 8**0.85
-    assert gaps[-1000:].mean() < 0.6 * gaps[:1000].mean()
-    assert np.linalg.norm(np.median(res.thetas[-1000:], axis=0) - X2) < 0.05
+    robust, conc = [], []
+    for ss in np.random.SeedSequence(7).spawn(R_RUNS):
+        s_agent, s_pay = ss.spawn(2)
+        agent = HOO([[0.0, 1.0], [0.0, 1.0]], nu1=1.0, rng=np.random.default_rng(s_agent))
+        res = run_agent(agent, bernoulli(mu2), 3000, np.random.default_rng(s_pay))
+        gaps = np.array([0.9 - mu2(x) for x in res.thetas])
+        regret = np.cumsum(gaps)
+        near = np.linalg.norm(np.median(res.thetas[-1000:], axis=0) - X2) < 0.05
+        robust.append(not (regret[2999] / regret[374] < 8**0.85 and near))
+        conc.append(not gaps[-1000:].mean() < 0.6 * gaps[:1000].mean())
+    _check_rate(robust, P0_ROBUST, 1, "HOO 2-D sublinear regret / median at the maximiser")
+    _check_rate(conc, P0_CONC, 7, "HOO 2-D late gap below 0.6 x early gap")
 
 
 def test_path_update_variant_and_hyperpolicy_sampling():
