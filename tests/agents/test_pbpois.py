@@ -9,6 +9,7 @@ import pytest
 
 from mis_theory.agents.base import run_agent
 from mis_theory.agents.pbpois import PBPOIS, pbpois_surrogate, pbpois_surrogate_gradient
+from proofs_checks.statistical.binomial import rate_test
 
 THETA_STAR = np.array([0.6, -0.3])
 
@@ -96,13 +97,31 @@ def test_offline_step_increases_surrogate_and_shrinks_with_lambda():
 
 def test_pbpois_climbs_concave_quadratic():
     """Self-normalised PB-POIS reaches theta* within 0.1 in 3000 episodes; the plain-IS
-    surrogate drifts away (the reason for the default, see the module docstring)."""
-    agent = PBPOIS([0.0, 0.0], [0.2, 0.2], delta=0.5, batch_size=20)
-    run_agent(agent, payoff, 3000, np.random.default_rng(4))
-    assert np.linalg.norm(agent.mean - THETA_STAR) < 0.1
-    plain = PBPOIS([0.0, 0.0], [0.2, 0.2], delta=0.5, batch_size=20, estimator="is")
-    run_agent(plain, payoff, 3000, np.random.default_rng(4))
-    assert np.linalg.norm(plain.mean - THETA_STAR) > 0.5
+    surrogate drifts away, ending > 0.5 from theta* (the reason for the default, see the
+    module docstring).
+
+    8 seeded runs (SeedSequence(4).spawn(8)), each running both estimators on the same payoff
+    stream; exact one-sided binomial tests (proofs_checks.statistical.binomial.rate_test):
+    self-normalised: every run must reach theta* (H0: failure rate <= 1.25e-4, critical
+    count 1, false alarm 1 - (1 - 1.25e-4)^8 = 1.0e-3; a failure rate >= 0.25 is detected
+    w.p. 0.9). Plain IS: a drift that stays within 0.5 counts as a miss; a correct plain-IS
+    agent misses about 1 run in 12 (pilot, 12 other seeds: 1/12, distance 0.38), so H0: miss
+    rate <= 0.15, rejected at >= 6/8 misses (false alarm 2.4e-4); a miss rate >= 0.85 (an
+    estimator that does not drift) is detected w.p. 0.9. Pilot for self-normalised: 0/12.
+    (Was: one seed, no error rate.)
+    """
+    sn_failed, is_missed = [], []
+    for ss in np.random.SeedSequence(4).spawn(8):
+        agent = PBPOIS([0.0, 0.0], [0.2, 0.2], delta=0.5, batch_size=20)
+        run_agent(agent, payoff, 3000, np.random.default_rng(ss))
+        sn_failed.append(not np.linalg.norm(agent.mean - THETA_STAR) < 0.1)
+        plain = PBPOIS([0.0, 0.0], [0.2, 0.2], delta=0.5, batch_size=20, estimator="is")
+        run_agent(plain, payoff, 3000, np.random.default_rng(ss))
+        is_missed.append(not np.linalg.norm(plain.mean - THETA_STAR) > 0.5)
+    sn = rate_test(int(np.sum(sn_failed)), 8, 1.25e-4, false_alarm=1e-3)
+    assert sn.k_crit == 1 and not sn.reject, f"self-normalised climb: {sn.summary()}"
+    plain_test = rate_test(int(np.sum(is_missed)), 8, 0.15, false_alarm=1e-3)
+    assert plain_test.k_crit == 6 and not plain_test.reject, f"plain IS: {plain_test.summary()}"
 
 
 def test_bounds_and_reproducibility():
