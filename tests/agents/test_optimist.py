@@ -25,6 +25,7 @@ from mis_theory.estimators import (
 )
 from mis_theory.mixture import log_harmonic_mean_bound
 from mis_theory.renyi import renyi_divergence_matrix
+from proofs_checks.statistical.binomial import rate_test
 
 
 def reference_indices(arms, thetas, arm_hist, payoffs, *, eps, delta, f_inf):
@@ -179,24 +180,37 @@ def test_plays_better_arm_within_regret_bound():
     r"""Two arms, gap 0.954: the bad arm's pulls obey the Thm 4.4.1 event.
 
     On the event (A.14) of the proof of seed Thm 4.4.1 (probability >= 1 - delta, here
-    delta = 1e-3, so the false-alarm probability of this test is <= 1e-3 if the theorem holds;
-    its proof has the adaptive-sampling gap noted in the errata), a pull of arm x at time t
-    needs Delta <= (c^+ + c^-) (d L_t / t)^{1/2} with d <= t / n_x (harmonic bound with the
-    arm's own component), i.e. n_x <= (c^+ + c^-)^2 L_T / Delta^2.  Smallest violation
-    detected: any policy that plays the bad arm more than that (about 27% of T = 2000; uniform
-    play gives 50%).
+    delta = 1e-3; its proof has the adaptive-sampling gap noted in the errata), a pull of arm
+    x at time t needs Delta <= (c^+ + c^-) (d L_t / t)^{1/2} with d <= t / n_x (harmonic
+    bound with the arm's own component), i.e. n_x <= (c^+ + c^-)^2 L_T / Delta^2 (about 27%
+    of T = 2000; uniform play gives 50%).
+
+    20 seeded runs (SeedSequence(0).spawn(20)), exact one-sided binomial tests
+    (proofs_checks.statistical.binomial.rate_test):
+    * bound violated: H0 (the theorem) failure rate <= delta = 1e-3, rejected at >= 2/20
+      violations (false alarm 1.9e-4); a violation rate >= 0.181 is detected w.p. 0.9.
+    * fewer than 90% of the last 500 rounds on the good arm: a pilot on 40 other seeds gave
+      0/40 (smallest late fraction 0.978, largest n_bad 115 of the bound 533), so every run
+      must pass: H0 rate <= 5e-5, critical count 1, false alarm 1 - (1 - 5e-5)^20 = 1.0e-3;
+      a failure rate >= 0.109 is detected w.p. 0.9.
+    (Was: 3 seeds, each at false alarm 1e-3, so 3e-3 in all, and no rate for the second
+    condition.)
     """
     arms, mus, pay = _two_arm_problem()
     gap = mus[1] - mus[0]
     T, delta = 2000, 1e-3
     L_T = log_inv_delta_discrete(T, 2, delta)
     bound = (C_DEV_LOWER + C_DEV_UPPER) ** 2 * L_T / gap**2 + 1
-    for seed in range(3):
+    violated, late_failed = [], []
+    for ss in np.random.SeedSequence(0).spawn(20):
         agent = Optimist(arms, f_inf=1.0, delta=delta, initial_arm=0, horizon=T)
-        res = run_agent(agent, pay, T, np.random.default_rng(seed))
-        n_bad = int(np.sum(res.arms == 0))
-        assert n_bad <= bound
-        assert np.mean(res.arms[-500:] == 1) > 0.9
+        res = run_agent(agent, pay, T, np.random.default_rng(ss))
+        violated.append(int(np.sum(res.arms == 0)) > bound)
+        late_failed.append(not np.mean(res.arms[-500:] == 1) > 0.9)
+    thm = rate_test(int(np.sum(violated)), 20, delta, false_alarm=1e-3)
+    assert thm.k_crit == 2 and not thm.reject, f"Thm 4.4.1 event: {thm.summary()}"
+    late = rate_test(int(np.sum(late_failed)), 20, 5e-5, false_alarm=1e-3)
+    assert late.k_crit == 1 and not late.reject, f"late play of the good arm: {late.summary()}"
 
 
 def test_deterministic_by_seed():
