@@ -9,6 +9,7 @@ import pytest
 
 from mis_theory.agents import UCB1, run_agent
 from mis_theory.agents.optimist import diagonal_batch
+from proofs_checks.statistical.binomial import rate_test
 
 
 def _bernoulli_run(probs, T, seed):
@@ -63,6 +64,15 @@ def test_payoff_range_validated():
 
 
 def test_run_agent_with_hyperpolicy_arms_is_deterministic():
+    """Hyperpolicy arms N(0, 0.5^2), N(2, 0.5^2), payoff 1{theta > 1}: run_agent is
+    reproducible, records means/stds, and UCB1 plays the good arm in > 80% of 300 rounds.
+
+    The last claim on 100 seeded runs (SeedSequence(1).spawn(100)); a pilot on 40 other
+    seeds gave 0/40 failures (smallest good-arm fraction 0.96), so every run must pass:
+    exact one-sided binomial test of H0: failure rate <= 1e-5 (critical count 1, false alarm
+    1 - (1 - 1e-5)^100 = 1.0e-3); a failure rate >= 0.023 is detected w.p. 0.9.
+    (Was: one seed, no error rate.)
+    """
     arms = diagonal_batch(np.array([[0.0], [2.0]]), np.full((2, 1), 0.25))
 
     def pay(theta, rng):
@@ -74,4 +84,9 @@ def test_run_agent_with_hyperpolicy_arms_is_deterministic():
     assert a.thetas.shape == (300, 1) and a.extras["means"].shape == (300, 1)
     np.testing.assert_array_equal(a.extras["means"][:, 0], np.where(a.arms == 1, 2.0, 0.0))
     np.testing.assert_array_equal(a.extras["stds"], 0.5)
-    assert np.mean(a.arms == 1) > 0.8
+    failed = [
+        not np.mean(run_agent(UCB1(arms), pay, 300, np.random.default_rng(ss)).arms == 1) > 0.8
+        for ss in np.random.SeedSequence(1).spawn(100)
+    ]
+    test = rate_test(int(np.sum(failed)), 100, 1e-5, false_alarm=1e-3)
+    assert test.k_crit == 1 and not test.reject, f"good-arm share > 0.8: {test.summary()}"
