@@ -12,6 +12,7 @@ from scipy.linalg import cho_factor, cho_solve
 from mis_theory.agents import GPUCB
 from mis_theory.agents.gpucb import gp_ucb_beta, rbf_kernel
 from mis_theory.agents.optimist import diagonal_batch
+from proofs_checks.statistical.binomial import rate_test
 
 
 def _scratch_posterior(X, obs_idx, y, ls, s2, noise, m0):
@@ -71,6 +72,16 @@ def test_kernel_mapping_to_seed_lambda():
 
 
 def test_default_points_from_arms_and_behaviour():
+    """Points default to the arm means (and log-stds when the stds vary); on the payoff
+    1 - x^2 + N(0, 0.05^2) over 21 arms in [-1, 1], the most played arm of the last 50 of
+    200 rounds lies within 0.2 of x = 0.
+
+    The last claim on 100 seeded runs (SeedSequence(4).spawn(100)); a pilot on 40 other
+    seeds gave 0/40 failures (largest distance 0.1), so every run must pass: exact one-sided
+    binomial test of H0: failure rate <= 1e-5 (critical count 1, false alarm
+    1 - (1 - 1e-5)^100 = 1.0e-3); a failure rate >= 0.023 is detected w.p. 0.9.
+    (Was: one seed, no error rate.)
+    """
     arms = diagonal_batch(np.linspace(-1, 1, 21)[:, None], np.full((21, 1), 0.01))
     agent = GPUCB(arms, length_scale=0.3, noise_var=0.01)
     np.testing.assert_array_equal(agent.points, arms.means)
@@ -78,13 +89,18 @@ def test_default_points_from_arms_and_behaviour():
     np.testing.assert_allclose(
         GPUCB(varied).points[:, 1], 0.5 * np.log([0.01, 0.02, 0.04]), rtol=1e-15
     )
-    # deterministic payoff 1 - x^2 (noise-free): GP-UCB concentrates near x = 0
-    rng = np.random.default_rng(4)
-    for _ in range(200):
-        a = agent.select()
-        x = arms.means[a, 0]
-        agent.update(a, None, 1 - x**2 + 0.05 * rng.normal())
-    assert abs(arms.means[np.bincount(agent.history[-50:]).argmax(), 0]) <= 0.2
+    # payoff 1 - x^2 with N(0, 0.05^2) noise: GP-UCB concentrates near x = 0
+    failed = []
+    for ss in np.random.SeedSequence(4).spawn(100):
+        agent = GPUCB(arms, length_scale=0.3, noise_var=0.01)
+        rng = np.random.default_rng(ss)
+        for _ in range(200):
+            a = agent.select()
+            x = arms.means[a, 0]
+            agent.update(a, None, 1 - x**2 + 0.05 * rng.normal())
+        failed.append(not abs(arms.means[np.bincount(agent.history[-50:]).argmax(), 0]) <= 0.2)
+    test = rate_test(int(np.sum(failed)), 100, 1e-5, false_alarm=1e-3)
+    assert test.k_crit == 1 and not test.reject, f"GP-UCB concentration: {test.summary()}"
 
 
 def test_validation():
