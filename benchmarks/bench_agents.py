@@ -87,27 +87,19 @@ CASES = list(REFERENCE_SECONDS)
 def _warm_up() -> float:
     """Compile (or load from cache) the numba kernels; return the seconds it took."""
     from mis_theory.agents._kernels import (
-        add_behaviour_column,
         diag_gaussian_row,
         index_terms,
         masked_weights_factor,
         optimist_add_sample,
-        optimist_index,
         optimist_select_lazy,
         tbh_index_arms,
         tbh_index_arms_parallel,
-        tbh_index_parallel,
     )
 
     t0 = time.perf_counter()
-    dens = np.ones((4, 3))
     phi = np.ones(4)
     f = np.ones(4)
     log_s = np.zeros(3)
-    optimist_index(dens, phi, f, log_s, 4, 2.0, 1.0, 1.0)
-    optimist_index(dens[:, :2], phi, f, log_s[:2], 4, 2.0, 1.0, 1.0)  # OPTIMIST2 layout
-    tbh_index_parallel(dens, phi, f, np.ones(3), 4)
-    add_behaviour_column(phi, dens, 0, 4)
     # OPTIMIST (arm-major layout, branch-and-bound selection)
     dens_t = np.ones((3, 4))
     inv = np.empty(4)

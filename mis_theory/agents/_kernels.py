@@ -14,21 +14,14 @@ balance-heuristic weight is then scale free:
 
     \\frac{p_x(z_k)}{\\Phi_t(z_k)} = \\frac{t\\, \\mathrm{dens}[k, x]}{\\mathrm{phi\\_sum}[k]}.
 
-Two layouts.
+Layout of the cache: arm-major (``dens_t[x, k]``, used by :class:`~mis_theory.agents.Optimist`
+and :class:`~mis_theory.agents.Optimist2`): one contiguous row per arm, so a single arm's
+estimate reads ``t`` contiguous values (:func:`tbh_arm_estimate`, a SIMD reduction) and
+:func:`optimist_select_lazy` can evaluate only the arms that can still win.  Every arm is
+summed by the same compiled function, so results do not depend on the thread count or on
+which arms are evaluated together.
 
-* Sample-major (``tbh_index_serial``, ``tbh_index_parallel``, ``optimist_index``,
-  ``add_behaviour_column``; the reference kernels, no longer used by the agents): one
-  contiguous row of all arms per sample, so the loop over arms is a unit-stride loop with one
-  accumulator per arm; it vectorises without re-association (``fastmath=False``) and every
-  arm's sum is accumulated in the order ``k = 0, 1, ..., t-1`` whatever the thread count.
-* Arm-major (``dens_t[x, k]``, used by :class:`~mis_theory.agents.Optimist` and
-  :class:`~mis_theory.agents.Optimist2`): one contiguous row per arm, so a single arm's
-  estimate reads ``t`` contiguous values (:func:`tbh_arm_estimate`, a SIMD reduction) and
-  :func:`optimist_select_lazy` can evaluate only the arms that can still win.  Every arm is
-  summed by the same compiled function, so results do not depend on the thread count or on
-  which arms are evaluated together.
-
-Measured on the 2-core development VM (L2 2 MB, AVX-512): both full kernels are bound by
+Measured on the 2-core development VM (L2 2 MB, AVX-512): full-index kernels are bound by
 memory bandwidth once the matrix leaves L2 (2.7-5 G terms/s, 22-40 GB/s); unrolling the
 sample loop by 4 or 8 gained < 10 %, so the speed comes from reading fewer terms.
 """
@@ -39,12 +32,7 @@ import numpy as np
 from numba import njit, prange
 
 __all__ = [
-    "tbh_index_serial",
-    "tbh_index_parallel",
-    "tbh_index",
     "index_terms",
-    "optimist_index",
-    "add_behaviour_column",
     "diag_gaussian_row",
     "masked_weights_factor",
     "tbh_arm_estimate",
@@ -55,105 +43,6 @@ __all__ = [
     "logaddexp_scalar",
     "diag_gaussian_columns",
 ]
-
-_BLOCK = 32  # arms per parallel task
-
-
-@njit(cache=True, fastmath=False)
-def _weights_factor(phi_sum: np.ndarray, t: int) -> np.ndarray:  # pragma: no cover - numba
-    inv = np.empty(t)
-    for k in range(t):
-        inv[k] = t / phi_sum[k]
-    return inv
-
-
-@njit(cache=True, fastmath=False)
-def tbh_index_serial(
-    dens: np.ndarray, phi_sum: np.ndarray, f: np.ndarray, m: np.ndarray, t: int
-) -> np.ndarray:  # pragma: no cover - compiled by numba
-    """Truncated balance-heuristic estimates of all arms (serial kernel).
-
-    .. math::
-
-        \\check\\mu_t(x) = \\frac{1}{t} \\sum_{k=0}^{t-1}
-        \\min\\Bigl\\{M_t(x), \\frac{p_x(z_k)}{\\Phi_t(z_k)}\\Bigr\\} f(z_k)
-
-    Parameters
-    ----------
-    dens : (>= t, K) float64, scaled densities (see module docstring)
-    phi_sum : (>= t,) float64
-    f : (>= t,) float64 payoffs
-    m : (K,) float64 truncation thresholds ``M_t(x)`` (may be ``inf``)
-    t : int, number of samples
-
-    Returns
-    -------
-    (K,) float64
-    """
-    n_arms = dens.shape[1]
-    acc = np.zeros(n_arms)
-    inv = _weights_factor(phi_sum, t)
-    for k in range(t):
-        fk = f[k]
-        if fk == 0.0:
-            continue
-        ik = inv[k]
-        row = dens[k]
-        for x in range(n_arms):
-            w = row[x] * ik
-            if w > m[x]:
-                w = m[x]
-            acc[x] += w * fk
-    for x in range(n_arms):
-        acc[x] /= t
-    return acc
-
-
-@njit(cache=True, fastmath=False, parallel=True)
-def tbh_index_parallel(
-    dens: np.ndarray, phi_sum: np.ndarray, f: np.ndarray, m: np.ndarray, t: int
-) -> np.ndarray:  # pragma: no cover - compiled by numba
-    """Same as :func:`tbh_index_serial`, arms split in blocks over threads (``prange``).
-
-    Each arm is owned by exactly one block and summed in the order ``k = 0..t-1``, so the
-    result is bitwise identical to the serial kernel for any number of threads.
-    """
-    n_arms = dens.shape[1]
-    acc = np.zeros(n_arms)
-    inv = _weights_factor(phi_sum, t)
-    n_blocks = (n_arms + _BLOCK - 1) // _BLOCK
-    for b in prange(n_blocks):
-        lo = b * _BLOCK
-        hi = min(lo + _BLOCK, n_arms)
-        loc = np.zeros(hi - lo)
-        for k in range(t):
-            fk = f[k]
-            if fk == 0.0:
-                continue
-            ik = inv[k]
-            for x in range(lo, hi):
-                w = dens[k, x] * ik
-                if w > m[x]:
-                    w = m[x]
-                loc[x - lo] += w * fk
-        for x in range(lo, hi):
-            acc[x] = loc[x - lo] / t
-    return acc
-
-
-def tbh_index(
-    dens: np.ndarray,
-    phi_sum: np.ndarray,
-    f: np.ndarray,
-    m: np.ndarray,
-    t: int,
-    *,
-    parallel: bool = False,
-) -> np.ndarray:
-    """Dispatch to the serial or the parallel kernel (identical results)."""
-    if parallel:
-        return tbh_index_parallel(dens, phi_sum, f, m, t)
-    return tbh_index_serial(dens, phi_sum, f, m, t)
 
 
 @njit(cache=True, fastmath=False)
@@ -194,32 +83,6 @@ def index_terms(
         m[x] = np.exp((log_t + eps * dx - log_l) / (1.0 + eps))
         bonus[x] = c_f * np.exp(a * (dx + log_l - log_t))
     return m, bonus
-
-
-@njit(cache=True, fastmath=False)
-def optimist_index(
-    dens: np.ndarray,
-    phi_sum: np.ndarray,
-    f: np.ndarray,
-    log_s: np.ndarray,
-    t: int,
-    log_inv_delta: float,
-    eps: float,
-    c_f: float,
-) -> np.ndarray:  # pragma: no cover - compiled by numba
-    """Index ``B_t(x) = mu_t(x) + bonus_t(x)`` of all arms in one call (serial)."""
-    m, bonus = index_terms(log_s, t, log_inv_delta, eps, c_f)
-    mu = tbh_index_serial(dens, phi_sum, f, m, t)
-    return mu + bonus
-
-
-@njit(cache=True, fastmath=False)
-def add_behaviour_column(
-    phi_sum: np.ndarray, dens: np.ndarray, col: int, t: int
-) -> None:  # pragma: no cover - compiled by numba
-    """``phi_sum[k] += dens[k, col]`` for ``k < t`` (the new behaviour's mixture term)."""
-    for k in range(t):
-        phi_sum[k] += dens[k, col]
 
 
 @njit(cache=True, fastmath=False)
@@ -293,7 +156,7 @@ def tbh_arm_estimate(
 def tbh_index_arms(
     dens_t: np.ndarray, inv: np.ndarray, f: np.ndarray, m: np.ndarray, t: int
 ) -> np.ndarray:  # pragma: no cover - compiled by numba
-    """Estimates of all arms from the arm-major matrix (serial), see :func:`tbh_index_serial`.
+    """Truncated balance-heuristic estimates of all arms from the arm-major matrix (serial).
 
     ``inv`` comes from :func:`masked_weights_factor`.
     """

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from mis_theory.agents import Optimist, run_agent
-from mis_theory.agents._kernels import tbh_index_parallel, tbh_index_serial
 from mis_theory.agents.optimist import diagonal_batch
 from mis_theory.bounds import (
     C_DEV_LOWER,
@@ -124,32 +123,6 @@ def test_index_equals_reference_at_every_step(means, stds, eps):
     # the threshold is active somewhere: truncation really happens (the public
     # re-implementation never truncated)
     assert truncated > 0
-
-
-def test_parallel_kernel_bitwise_equals_serial():
-    rng = np.random.default_rng(3)
-    T, K = 300, 70
-    dens = rng.random((T, K))
-    phi = rng.random(T) * K + 1.0
-    f = rng.random(T)
-    f[::7] = 0.0
-    m = rng.uniform(0.5, 3.0, K)
-    m[::5] = np.inf
-    n_threads = numba.get_num_threads()
-    for t in (1, 17, T):
-        a = tbh_index_serial(dens, phi, f, m, t)
-        b = tbh_index_parallel(dens, phi, f, m, t)
-        assert np.array_equal(a, b)
-        numba.set_num_threads(1)
-        try:
-            c = tbh_index_parallel(dens, phi, f, m, t)
-        finally:
-            numba.set_num_threads(n_threads)
-        assert np.array_equal(a, c)
-        # and both equal a direct numpy evaluation of (1/t) sum min(M, w) f
-        w = dens[:t] * (t / phi[:t])[:, None]
-        ref = np.mean(np.minimum(w, m[None, :]) * f[:t, None], axis=0)
-        np.testing.assert_allclose(a, ref, rtol=1e-13)
 
 
 def test_bonus_constant_and_initial_arm():
