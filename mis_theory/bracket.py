@@ -50,10 +50,13 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import special
 
+from mis_theory._lazy import LazyModule
 from mis_theory._validation import check_alpha
 from mis_theory.distributions import Gaussian, GaussianMixture
+
+# imported on first use: ``mis_theory.mixture`` (and so the OPTIMIST agent) imports this module
+special: Any = LazyModule("scipy.special")
 
 __all__ = [
     "RenyiBracket",

@@ -52,8 +52,6 @@ from typing import Any, TypeVar, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import special
-
 from mis_theory._lazy import LazyModule, cho_solve, solve_triangular
 from mis_theory._validation import (
     as_real_array,
@@ -65,6 +63,10 @@ from mis_theory._validation import (
 )
 from mis_theory.distributions import Gaussian, GaussianMixture
 from mis_theory.renyi import renyi_divergence, renyi_finite
+
+# ``import scipy.special`` costs ~0.2 s (it pulls array-api-compat, numpy.f2py and more); the
+# OPTIMIST agent imports this module for the harmonic bound, so it is imported on first use
+special: Any = LazyModule("scipy.special")
 
 # imported on first use: scipy.stats alone costs ~1 s at import (mis_theory._lazy)
 integrate = LazyModule("scipy.integrate")

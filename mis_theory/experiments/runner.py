@@ -361,6 +361,25 @@ class ExperimentResult:
         return out
 
 
+class _NoBar:
+    """The stand-in for a disabled progress bar (``import tqdm`` costs ~50 ms)."""
+
+    def update(self, n: int = 1) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def _progress_bar(show: bool, total: int, initial: int, desc: str) -> Any:
+    """A tqdm bar on stderr when ``show``, else a no-op object (tqdm is then not imported)."""
+    if not show:
+        return _NoBar()
+    from tqdm import tqdm  # plain text bar: no ipywidgets needed in notebooks
+
+    return tqdm(total=total, initial=initial, desc=desc, unit="run", file=sys.stderr)
+
+
 def run_experiment(
     config: ExperimentConfig,
     agents: Sequence[str],
@@ -452,16 +471,7 @@ def run_experiment(
 
     if progress is None:
         progress = sys.stderr.isatty()
-    from tqdm import tqdm  # plain text bar: no ipywidgets needed in notebooks
-
-    bar = tqdm(
-        total=runs * len(agents),
-        initial=resumed,
-        desc=config.name,
-        unit="run",
-        file=sys.stderr,
-        disable=not progress,
-    )
+    bar = _progress_bar(bool(progress), runs * len(agents), resumed, config.name)
     try:
         for rec in iter_records(
             config, pending, seed, backend=backend, jobs=jobs, scheduler=scheduler

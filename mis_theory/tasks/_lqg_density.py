@@ -20,11 +20,16 @@ import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.fft import dct
-from scipy.special import ndtr
+
+from mis_theory._lazy import LazyModule
+
+# scipy.fft and scipy.special cost ~0.2 s to import, and a cached arm-means table needs neither
+_fft: Any = LazyModule("scipy.fft")
+_special: Any = LazyModule("scipy.special")
 
 __all__ = [
     "Scalar1D",
@@ -205,10 +210,10 @@ def expected_costs_1d(
 
     # probabilities that the pre-clip next state falls beyond +S / -S
     def up(mx: NDArray[np.float64] | float) -> NDArray[np.float64]:
-        return ndtr((np.asarray(mx) - big_s) * inv_sig)
+        return _special.ndtr((np.asarray(mx) - big_s) * inv_sig)
 
     def down(mx: NDArray[np.float64] | float) -> NDArray[np.float64]:
-        return ndtr((-big_s - np.asarray(mx)) * inv_sig)
+        return _special.ndtr((-big_s - np.asarray(mx)) * inv_sig)
 
     # transition 0 -> 1 (no atoms at step 0)
     mx0 = pre_noise(x0)
@@ -258,7 +263,7 @@ def _lobatto(n: int) -> NDArray[np.float64]:
 def _cheb_coefficients(values: NDArray[np.float64]) -> NDArray[np.float64]:
     """Chebyshev coefficients of the interpolant through values at :func:`_lobatto` points."""
     n = values.size - 1
-    coef = dct(values, type=1) / n
+    coef = _fft.dct(values, type=1) / n
     coef[0] *= 0.5
     coef[-1] *= 0.5
     return coef
