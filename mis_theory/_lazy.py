@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["LazyModule", "cho_solve", "logsumexp", "solve_triangular"]
+__all__ = ["LazyModule", "cho_solve", "logsumexp", "logsumexp_rows", "solve_triangular"]
 
 
 class LazyModule:
@@ -86,3 +86,30 @@ def logsumexp(a: ArrayLike, **kwargs: Any) -> Any:
     from scipy.special import logsumexp as _logsumexp
 
     return _logsumexp(a, **kwargs)
+
+
+def logsumexp_rows(a: ArrayLike) -> NDArray[np.float64]:
+    """``log(sum(exp(a), axis=-1))`` of a real array, in numpy alone (no scipy import).
+
+    The shift by the row maximum keeps every ``exp`` in range; a row of ``-inf`` gives
+    ``-inf`` and a row holding ``+inf`` gives ``+inf``, without warnings. The OPTIMIST
+    validation of the command line uses it, so that one ``mis-theory lqg`` run does not pay
+    ``import scipy.special`` (~0.2 s) for one reduction. Agrees with
+    :func:`scipy.special.logsumexp` to rounding (tested).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> logsumexp_rows(np.log([[1.0, 2.0, 3.0], [1.0, 1.0, 1.0]])).round(12).tolist()
+    [1.791759469228, 1.098612288668]
+    >>> logsumexp_rows(np.array([[-np.inf, -np.inf], [1000.0, 1000.0]])).round(8).tolist()
+    [-inf, 1000.69314718]
+    """
+    x = np.asarray(a, dtype=np.float64)
+    top = np.max(x, axis=-1, keepdims=True)
+    shift = np.where(np.isfinite(top), top, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.log(np.sum(np.exp(x - shift), axis=-1)) + shift[..., 0]
+    out = np.where(np.isposinf(top[..., 0]), np.inf, out)
+    result: NDArray[np.float64] = out
+    return result

@@ -59,7 +59,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mis_theory._lazy import logsumexp  # scipy on first use: the CLI parser imports this module
+from mis_theory._lazy import logsumexp_rows  # numpy only: one CLI run need not import scipy
 from mis_theory.experiments.runner import ExperimentConfig, ExperimentResult, PlayResult
 from mis_theory.experiments.stats import loglog_slope
 
@@ -543,7 +543,12 @@ class LQGBandit:
         def sample_payoff(theta: np.ndarray, _rng: np.random.Generator) -> float:
             return task.sample_payoff(theta, env_rng)
 
-        res = run_agent(obj, sample_payoff, horizon, agent_rng)
+        from mis_theory.experiments._fused_lqg import fused_supported, play_optimist_fused
+
+        if fused_supported(obj, task):  # the same run, bit for bit, as one compiled loop
+            res = play_optimist_fused(obj, task, horizon, agent_rng, env_rng)
+        else:
+            res = run_agent(obj, sample_payoff, horizon, agent_rng)
         if s0 is not None:
             means, best = self.means_given_start(s0)
             arms = np.asarray(res.arms, dtype=np.int64)
@@ -951,7 +956,7 @@ def realised_beta(
     neg_d = -np.asarray(divergences, dtype=np.float64)[arms[1:]]  # (T, K): -D(x_t || j)
     log_counts = np.full_like(counts_before, -np.inf)
     np.log(counts_before, out=log_counts, where=counts_before > 0)
-    log_s = logsumexp(neg_d + log_counts, axis=1)  # D >= 0, so no inf - inf
+    log_s = logsumexp_rows(neg_d + log_counts)  # D >= 0, so no inf - inf
     log_d = np.log(t) - log_s  # +inf when every past behaviour has D = inf
     if log_inv_delta is None:
         lid = np.asarray(log_inv_delta_discrete(t, n_arms, delta), dtype=np.float64)
