@@ -212,8 +212,26 @@ def run_lqg_ablation(
 ) -> dict[str, Any]:
     """Run (or resume) every distinct agent configuration of :func:`ablation_rows`.
 
-    Returns ``{"rows": [...], "per_agent_runs": {...}}`` with, per row and agent, the final
-    exact regret and the paper measure of every run (and their mean and 95% CI).
+    Returns ``{"rows": [...], "cache": {...}}``: per row of the table and agent, the final
+    exact regret, the paper measure and the regret against the constant 1 (mean, std and
+    95% CI over runs), and the UCB1 - OPTIMIST margins paired by run; ``cache`` holds the
+    per-run values of every distinct agent configuration (shared by the rows that do not
+    change it).
+
+    Examples
+    --------
+    A two-run, 30-pull version of the table (the real one: ``mis-theory reproduce``):
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> lqg = run_lqg_ablation(Path(tempfile.mkdtemp()), runs=2, horizon=30, seed=0, jobs=1)
+    >>> [row["label"] for row in lqg["rows"]][:2]
+    ['public-code', 'public-code, bonus_constant -> theorem']
+    >>> first = lqg["rows"][0]
+    >>> sorted(first["agents"]), first["agents"]["optimist"]["exact"]["n"]
+    (['gpucb', 'optimist', 'ucb1'], 2)
+    >>> len(lqg["cache"]) < 3 * len(lqg["rows"])  # rows share the runs of unchanged agents
+    True
     """
     from mis_theory.experiments import run_experiment
     from mis_theory.experiments.lqg import paper_regret
@@ -326,7 +344,22 @@ def _paper_verdict(block: dict[str, Any], paper: tuple[float, float]) -> str:
 def run_mc_ablation(
     out: Path, *, runs: int, horizon: int, seed: int, jobs: int, quiet: bool = True
 ) -> dict[str, Any]:
-    """OPTIMIST2 under public-code, each factor switched alone, theory; PGPE and PB-POIS once."""
+    """OPTIMIST2 under public-code, each factor switched alone, theory; PGPE and PB-POIS once.
+
+    Returns ``{"rows": [...], "baselines": {...}, "runs": ..., "horizon": ...}``: per row the
+    factor values and OPTIMIST2's average return (all episodes and the last 10%) next to the
+    seed's reported value (Table 5.3); ``baselines`` the same for PGPE and PB-POIS.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> mc = run_mc_ablation(Path(tempfile.mkdtemp()), runs=1, horizon=2, seed=0, jobs=1)
+    >>> mc["rows"][0]["label"], mc["rows"][-1]["label"], sorted(mc["baselines"])
+    ('public-code', 'theory (all switched)', ['pbpois', 'pgpe'])
+    >>> sorted(mc["rows"][0]["optimist2"])[:2]
+    ['average_return', 'average_return_last_10pct']
+    """
     from mis_theory.cli.mountain_car import (
         MC_FACTORS,
         MC_PRESETS,
@@ -637,8 +670,30 @@ def theorem_entry(agent: str, entry: dict[str, Any], eps: float = 1.0) -> dict[s
     return entry
 
 
-def run_rates(out: Path, args: argparse.Namespace) -> dict[str, Any]:
-    """Regret exponents of OPTIMIST, UCB1, GP-UCB (K = 100) and OPTIMIST2 (d = 2)."""
+def run_rates(
+    out: Path, args: argparse.Namespace, agents: tuple[str, ...] | None = None
+) -> dict[str, Any]:
+    """Regret exponents of OPTIMIST, UCB1, GP-UCB (K = 100) and OPTIMIST2 (d = 2).
+
+    ``args`` carries the ``reproduce`` options (``rate_horizon``, ``rate_runs``,
+    ``rate_horizon_optimist2``, ``rate_kappa``, ``seed``, ``jobs``, ``quiet``); UCB1 and
+    GP-UCB run at least 50,000 pulls. ``agents`` restricts the measurement (default: all
+    four). Each entry has the measured slope with its bootstrap 95% CI, the theorem's
+    exponent (:func:`theorem_entry`) and the verdict.
+
+    Examples
+    --------
+    >>> import argparse, tempfile
+    >>> from pathlib import Path
+    >>> args = argparse.Namespace(rate_horizon=300, rate_runs=3, rate_horizon_optimist2=300,
+    ...                           rate_kappa=3.0, seed=0, jobs=1, quiet=True)
+    >>> rates = run_rates(Path(tempfile.mkdtemp()), args, agents=("optimist",))
+    >>> entry = rates["agents"]["optimist"]
+    >>> entry["T"], entry["theorem"], round(entry["theorem_exponent"], 3)
+    (300, '4.4.1', 0.5)
+    >>> entry["ci95"][0] <= entry["slope"] <= entry["ci95"][1]
+    True
+    """
     from mis_theory.experiments import run_experiment
     from mis_theory.experiments.lqg import lqg_config
 
@@ -652,6 +707,13 @@ def run_rates(out: Path, args: argparse.Namespace) -> dict[str, Any]:
         ("optimist2", args.rate_horizon_optimist2,
          {"learn_std": True, "kappa": float(args.rate_kappa)}),
     ]  # fmt: skip
+    if agents is not None:
+        unknown = sorted(set(agents) - {name for name, _, _ in plan})
+        if unknown:
+            raise ValueError(
+                f"agents must be among optimist, ucb1, gpucb, optimist2; got {unknown}"
+            )
+        plan = [entry for entry in plan if entry[0] in agents]
     for agent, horizon, extra in plan:
         started = time.perf_counter()
         config = lqg_config(

@@ -131,3 +131,14 @@ def test_theorem_exponents_from_the_bounds():
     assert e2["theorem_exponent"] == pytest.approx(2 / 3, abs=1e-3)
     assert e2["verdict"].startswith("consistent")
     assert theorem_entry("gpucb", base)["theorem_exponent"] is None
+
+
+def test_run_rates_refuses_an_unknown_agent(tmp_path):
+    import argparse
+
+    from mis_theory.cli.reproduce import run_rates
+
+    args = argparse.Namespace(rate_horizon=100, rate_runs=2, rate_horizon_optimist2=100,
+                              rate_kappa=3.0, seed=0, jobs=1, quiet=True)  # fmt: skip
+    with pytest.raises(ValueError, match="agents must be among"):
+        run_rates(tmp_path, args, agents=("optimist", "hoo"))
