@@ -22,7 +22,15 @@ __all__ = ["register", "run"]
 
 
 def register(subparsers: Any) -> argparse.ArgumentParser:
-    """Add the ``adaptive`` sub-command."""
+    """Add the ``adaptive`` sub-command.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> sub = argparse.ArgumentParser(prog="mis-theory").add_subparsers()
+    >>> register(sub).prog
+    'mis-theory adaptive'
+    """
     p: argparse.ArgumentParser = subparsers.add_parser(
         "adaptive",
         help="regret, time and bounds of the seed's OPTIMIST index vs the adaptive-sample one",
