@@ -1,8 +1,9 @@
 """Every public name of every ``mis_theory`` module has an ``Examples`` section (issue 12).
 
 The examples themselves run as doctests (``--doctest-modules`` in pyproject's pytest
-options); this test makes sure none is missing: a public function, class or method listed in
-a module's ``__all__`` (or a public method of such a class) without one fails, naming it.
+options); this test makes sure none is missing: a public function or class listed in a module's
+``__all__`` (in the module that defines it) without one fails, naming it. Methods are not
+required to have their own (the class example shows them).
 """
 
 from __future__ import annotations
