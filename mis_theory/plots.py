@@ -28,7 +28,9 @@ __all__ = [
     "plot_cumulative_regret",
     "plot_selected_arms",
     "plot_arm_means",
+    "plot_regret_measures",
     "plot_regret_vs_bounds",
+    "png_bytes",
     "save_figure",
 ]
 
@@ -97,16 +99,27 @@ def save_figure(fig: Any, path: str | os.PathLike[str], dpi: int = 100) -> Path:
     >>> out.read_bytes()[:4]
     b'\\x89PNG'
     """
-    import io
-
     from mis_theory.experiments.checkpoint import atomic_write_bytes
+
+    path = Path(path)
+    atomic_write_bytes(path, png_bytes(fig, dpi))
+    return path
+
+
+def png_bytes(fig: Any, dpi: int = 100) -> bytes:
+    """``fig`` encoded as PNG in memory (what :func:`save_figure` writes).
+
+    Examples
+    --------
+    >>> png_bytes(plot_arm_means([0.0, 1.0], [0.2, 0.9]))[:4]
+    b'\\x89PNG'
+    """
+    import io
 
     buf = io.BytesIO()
     # zlib level 1: a few times faster to encode than the default 6, files ~1.5x larger
     fig.savefig(buf, format="png", dpi=dpi, pil_kwargs={"compress_level": 1})
-    path = Path(path)
-    atomic_write_bytes(path, buf.getvalue())
-    return path
+    return buf.getvalue()
 
 
 _SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
@@ -394,6 +407,75 @@ def plot_regret_vs_bounds(
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+def plot_regret_measures(
+    exact: Mapping[str, ArrayLike],
+    paper: Mapping[str, ArrayLike],
+    path: str | os.PathLike[str] | None = None,
+    *,
+    title: str = "LQG: exact regret vs the paper's measure (95% CI)",
+) -> Any:
+    """Both regret measures of every agent, mean and pointwise Student-t 95% band.
+
+    The exact regret sums :math:`\\mu^* - \\mu(x_t)` over the exact arm means; the paper's
+    measure (seed Fig. 5.1) sums :math:`\\mu^* - r_t` over the realised payoffs. One colour
+    per agent, solid for the exact regret and dashed for the paper's measure; curves
+    downsampled to :data:`MAX_POINTS` vertices, no band for a single run.
+
+    Parameters
+    ----------
+    exact : mapping of agent name to array (runs, T)
+        Cumulative regret from the exact arm means.
+    paper : mapping of agent name to array (runs, T)
+        Cumulative paper measure, same agents and shapes.
+    path : path, optional
+        Where to save the PNG.
+    title : str, optional
+        Axes title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> runs = np.cumsum(np.random.default_rng(0).uniform(size=(3, 5000)), axis=1)
+    >>> fig = plot_regret_measures({"optimist": runs}, {"optimist": runs + 1.0})
+    >>> [len(line.get_xdata()) for line in fig.axes[0].get_lines()]  # downsampled
+    [400, 400]
+    """
+    from mis_theory.experiments.stats import mean_ci_curve
+
+    missing = set(exact) ^ set(paper)
+    if missing:
+        raise ValueError(
+            f"exact and paper must name the same agents; only one names {sorted(missing)}"
+        )
+    fig, axes = _figure(size=(6.4, 4.2))
+    ax = axes[0, 0]
+    for i, name in enumerate(exact):
+        colour = f"C{i % 10}"
+        for c, style, label in (
+            (exact[name], "-", "exact regret (arm means)"),
+            (paper[name], "--", "paper measure (realised payoffs)"),
+        ):
+            c = np.asarray(c, dtype=np.float64)
+            mean, lo, hi = mean_ci_curve(c)
+            idx = downsample_indices(mean.size)
+            t = (idx + 1).astype(np.float64)
+            ax.plot(t, mean[idx], style, color=colour, lw=1.2, label=f"{_label(name)}: {label}")
+            if c.shape[0] > 1:
+                ax.fill_between(t, lo[idx], hi[idx], color=colour, alpha=0.15, linewidth=0)
+    ax.set_xlabel("t")
+    ax.set_ylabel("cumulative regret (payoff units)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
     if path is not None:
         save_figure(fig, path)
     return fig

@@ -1062,75 +1062,11 @@ def write_figures(
     >>> sorted(write_figures(res, build_problem(cfg), tempfile.mkdtemp()))
     ['arm_means', 'regret', 'regret_bounds', 'selected_arms']
     """
-    from pathlib import Path
+    from mis_theory.experiments._lqg_figures import FigureJob, FigureProblem, figure_names
+    from mis_theory.experiments._lqg_figures import write_figures as write_named_figures
 
-    from mis_theory import plots
-    from mis_theory.bounds import data_dependent_regret_bound, regret_bound_discrete
-
-    out = Path(out_dir)
-    paths: dict[str, str] = {}
-    curves = {a: result.regret(a) for a in result.agents}
-    tag = "5.4" if problem.std_box is not None else "5.1"
-    plots.plot_cumulative_regret(
-        curves,
-        out / "regret.png",
-        title=f"LQG (seed Fig {tag}): cumulative regret, mean and 95% CI",
-    )
-    paths["regret"] = str(out / "regret.png")
-    best = int(np.argmax(problem.arm_means))
-    plots.plot_selected_arms(
-        {
-            a: (
-                np.asarray(result.records[a][0].extras["x_mean"])
-                if a == "optimist2"
-                else problem.mus[result.records[a][0].arms]
-            )
-            for a in result.agents
-        },
-        out / "selected_arms.png",
-        best=float(problem.mus[best]),
-    )
-    paths["selected_arms"] = str(out / "selected_arms.png")
-    plots.plot_arm_means(
-        problem.mus,
-        problem.arm_means,
-        out / "arm_means.png",
-        sigmas=problem.sigmas if problem.std_box is not None else None,
-    )
-    paths["arm_means"] = str(out / "arm_means.png")
-    if "optimist" in result.agents:
-        regs = result.regret("optimist")
-        dds = []
-        for rec in result.records["optimist"]:
-            beta, _, _ = realised_beta(
-                rec.arms, problem.divergences, problem.n_arms, problem.delta, problem.eps
-            )
-            d0 = float(problem.best_mean - problem.arm_means[rec.arms[0]])
-            dds.append(
-                np.concatenate(
-                    [[d0], data_dependent_regret_bound(d0, beta, problem.f_inf, cumulative=True)]
-                )
-            )
-        horizon = regs.shape[1]
-        tt = np.unique(np.geomspace(1, max(horizon - 1, 1), 30).round())
-        log_v = float(np.max(problem.divergences))
-        v = math.exp(log_v) if log_v < 700 else math.inf
-        d0 = float(problem.best_mean - problem.arm_means[problem.initial_arm])
-        thm = np.asarray(
-            regret_bound_discrete(
-                tt, problem.n_arms, problem.delta, problem.eps, v, problem.f_inf, delta0=d0
-            ),
-            dtype=np.float64,
-        )
-        plots.plot_regret_vs_bounds(
-            regs,
-            np.stack(dds),
-            (tt + 1, thm),
-            out / "regret_bounds.png",
-            trivial=float(problem.best_mean - problem.arm_means.min()),
-        )
-        paths["regret_bounds"] = str(out / "regret_bounds.png")
-    return paths
+    job = FigureJob(result, FigureProblem.from_problem(problem))
+    return write_named_figures(job, out_dir, figure_names(result.agents, measures=False))
 
 
 def validate_optimist2_run(
