@@ -238,7 +238,7 @@ def control_config(
     pgpe_lr: float,
     batch_size: int,
     pbpois_delta: float,
-    hoo_nu1: float,
+    hoo_nu1: float | None,
     record_bonus: bool = False,
     optimist_options: Mapping[str, str] | None = None,
 ) -> Any:
@@ -267,7 +267,8 @@ def control_config(
         "pgpe_lr": pgpe_lr,
         "batch_size": batch_size,
         "pbpois_delta": pbpois_delta,
-        "hoo_nu1": hoo_nu1,
+        # None: HOO's default 2^((d-1)/d) (mis_theory.agents.hoo), recorded as the value used
+        "hoo_nu1": 2.0 ** ((len(lo) - 1) / len(lo)) if hoo_nu1 is None else hoo_nu1,
         "record_bonus": bool(record_bonus),
     }
     if optimist_options is not None:
@@ -505,7 +506,13 @@ def add_common_arguments(p: argparse.ArgumentParser, *, horizon: int, runs: int)
         help="episodes per PGPE/PB-POIS step",
     )
     p.add_argument("--pbpois-delta", type=real(), default=0.4, help="PB-POIS confidence delta")
-    p.add_argument("--hoo-nu1", type=real(), default=1.0, help="HOO nu_1")
+    p.add_argument(
+        "--hoo-nu1",
+        type=real(),
+        default=None,
+        help="HOO nu_1 (default 2^((d-1)/d), the smallest value that meets HOO's cell-diameter "
+        "condition for dyadic splitting of the d-dimensional box; 1 meets it only for d = 1)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--json", action="store_true", help="print one JSON summary on stdout")
@@ -537,7 +544,7 @@ def check_common(args: argparse.Namespace) -> list[str]:
             raise CLIError(f"must lie in (0, 1), got {value}", field)
     if not (0.0 < args.eps <= 1.0):
         raise CLIError(f"must lie in (0, 1], got {args.eps}", "--eps")
-    if not (math.isfinite(args.hoo_nu1) and args.hoo_nu1 >= 0):
+    if args.hoo_nu1 is not None and not (math.isfinite(args.hoo_nu1) and args.hoo_nu1 >= 0):
         raise CLIError(f"must be a finite number >= 0, got {args.hoo_nu1}", "--hoo-nu1")
     if args.pgpe_lr != "search":
         try:
