@@ -23,9 +23,12 @@ import argparse
 import math
 import os
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from mis_theory.cli._figure_workers import FigureWorkers
 
 from mis_theory.cli.common import (
     CLIError,
@@ -326,9 +329,28 @@ def run(args: argparse.Namespace) -> int:
     (0, ['ucb1'])
     """
     agents = _check_args(args)
+    workers = None
+    if not args.no_figures:  # fork the figure workers before the experiment's heavy imports
+        from mis_theory.cli._figure_workers import FigureWorkers
+        from mis_theory.experiments._lqg_figures import LQGFigures, figure_names
 
+        try:
+            workers = FigureWorkers.start(
+                LQGFigures(args.out, runs=args.runs), figure_names(agents)
+            )
+        except ValueError as exc:  # MIS_THEORY_FIGURE_WORKERS is not a count
+            raise CLIError(str(exc)) from None
+    try:
+        return _run(args, agents, workers)
+    finally:
+        if workers is not None:
+            workers.close()
+
+
+def _run(args: argparse.Namespace, agents: list[str], workers: FigureWorkers | None) -> int:
     from mis_theory.experiments import CheckpointMismatchError, run_experiment
-    from mis_theory.experiments.lqg import LQGBandit, lqg_config, write_figures
+    from mis_theory.experiments._lqg_figures import FigureJob, FigureProblem
+    from mis_theory.experiments.lqg import LQGBandit, lqg_config
     from mis_theory.experiments.runner import build_problem
 
     options = factor_options(args)
@@ -350,6 +372,13 @@ def run(args: argparse.Namespace) -> int:
         gpucb_model=options["gpucb_model"],
         threshold_delta=options["threshold_delta"],
     )
+    figure_problem = None
+    if workers is not None:
+        problem = build_problem(config)  # cached: the experiment below reuses it
+        if not isinstance(problem, LQGBandit):  # lqg_config's factory always builds one
+            raise TypeError(f"lqg_config built a {type(problem).__name__}, not an LQGBandit")
+        figure_problem = FigureProblem.from_problem(problem)
+        workers.send_context(figure_problem.arms)  # arm_means.png is drawn meanwhile
     try:
         result = run_experiment(
             config,
@@ -368,12 +397,8 @@ def run(args: argparse.Namespace) -> int:
         raise CLIError(str(exc), "--scheduler") from None
     figures: dict[str, str] = {}
     paper = write_paper_measure(result, args.out)
-    if not args.no_figures:
-        problem = build_problem(config)
-        if not isinstance(problem, LQGBandit):  # lqg_config's factory always builds one
-            raise TypeError(f"lqg_config built a {type(problem).__name__}, not an LQGBandit")
-        figures = write_figures(result, problem, args.out)
-        figures["regret_measures"] = write_measures_figure(result, args.out)
+    if workers is not None and figure_problem is not None:
+        figures = workers.finish(FigureJob(result, figure_problem))
     summary = result.summary()
     validation = result.validation or {}
     opt = validation.get("optimist")
@@ -466,37 +491,3 @@ def write_paper_measure(result: Any, out_dir: Any) -> dict[str, Any]:
     lines += [",".join([str(t), *(repr(float(v)) for v in row)]) for t, row in enumerate(table)]
     atomic_write_text(Path(out_dir) / "paper_regret.csv", "\n".join(lines) + "\n")
     return finals
-
-
-def write_measures_figure(result: Any, out_dir: Any) -> str:
-    """Both regret measures per agent, labelled (``regret_measures.png``)."""
-    from pathlib import Path
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from mis_theory.experiments import mean_ci_curve
-    from mis_theory.experiments.lqg import paper_regret
-
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for i, agent in enumerate(result.agents):
-        colour = f"C{i}"
-        for curves, style, label in (
-            (result.regret(agent), "-", "exact regret (arm means)"),
-            (paper_regret(result, agent), "--", "paper measure (realised payoffs)"),
-        ):
-            m, lo, hi = mean_ci_curve(curves)
-            t = np.arange(1, m.size + 1)
-            ax.plot(t, m, style, color=colour, lw=1.2, label=f"{agent}: {label}")
-            ax.fill_between(t, lo, hi, color=colour, alpha=0.15)
-    ax.set_xlabel("t")
-    ax.set_ylabel("cumulative regret (payoff units)")
-    ax.set_title(f"LQG, {result.runs} runs: exact regret vs the paper's measure (95% CI)")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    path = Path(out_dir) / "regret_measures.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
