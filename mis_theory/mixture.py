@@ -52,6 +52,7 @@ from typing import Any, TypeVar, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
 from mis_theory._lazy import LazyModule, cho_solve, solve_triangular
 from mis_theory._validation import (
     as_real_array,
@@ -577,10 +578,43 @@ def mixture_harmonic_bound(
     fin = pos & np.isfinite(h)  # for alpha < 1 an infinite h_l contributes h_l^(alpha-1) = 0
     if not np.any(fin):
         return math.inf
-    return float(special.logsumexp((a - 1.0) * h[fin], b=z[fin]) / (a - 1.0))
+    with np.errstate(divide="ignore"):
+        log_z = np.log(z[pos])
+    return _log_power_mean(log_z, h[pos], a - 1.0)
 
 
 # ----------------------------------------------------------------------------- variational bound
+def _log_power_mean(log_w: NDArray[np.float64], v: NDArray[np.float64], u: float) -> float:
+    r""":math:`\frac1u\log\bigl(\sum_i w_i e^{u v_i}/\sum_i w_i\bigr)` (nats), accurate as
+    :math:`u = \alpha - 1 \to 0`.
+
+    ``log_w`` are finite log weights, ``v`` values in :math:`(-\infty, +\infty]`; for
+    :math:`u < 0` an infinite :math:`v_i` contributes :math:`e^{uv_i} = 0`, for :math:`u > 0`
+    it makes the result ``inf``. The direct form ``logsumexp(log_w + u v) / u`` loses
+    :math:`\epsilon\max_i|\log w_i|/|u|` (0.27 nats at :math:`|u| = 10^{-15}` with weights
+    1/2: issue 10, ``tests/fuzz/test_variational_fuzz.py``); here the log of the normalised
+    sum, when below 0.5 in magnitude, is :math:`\mathrm{log1p}(\sum_i \bar w_i\,
+    \mathrm{expm1}(u v_i))`, whose absolute error is :math:`O(\epsilon\,|u|\sum\bar w_i|v_i|)`.
+    The weights are normalised (:math:`\sum\zeta_l = 1` holds only to rounding, which
+    :math:`1/u` would amplify).
+    """
+    fin = np.isfinite(v)
+    if u > 0.0 and not np.all(fin):
+        return math.inf
+    lwn = log_w - float(special.logsumexp(log_w))
+    x = u * v[fin]
+    y = float(special.logsumexp(lwn[fin] + x)) if np.any(fin) else -math.inf
+    if not abs(y) <= 0.5:  # far from 0 (or -inf: every term is 0): the direct form is accurate
+        return y / u if math.isfinite(y) else (math.inf if u < 0.0 else -math.inf)
+    pos, neg = x > 0.0, x < 0.0
+    with np.errstate(divide="ignore"):
+        # log|expm1(x)|, never overflowing: x + log(1 - e^{-x}) for x > 0
+        lem = np.where(pos, x + np.log(-np.expm1(-np.abs(x))), np.log(-np.expm1(np.where(neg, x, -1.0))))
+    terms = np.where(pos, 1.0, -1.0) * np.exp(lwn[fin] + lem) * (pos | neg)
+    s = math.fsum(terms.tolist()) - math.fsum(np.exp(lwn[~fin]).tolist())
+    return math.log1p(s) / u
+
+
 def _bound_value(
     D: NDArray[np.float64], a: float, log_phi: NDArray[np.float64], log_psi: NDArray[np.float64]
 ) -> float:
@@ -597,16 +631,12 @@ def _bound_value(
     if a > 1.0 and np.any(active & ~np.isfinite(log_psi)):
         return math.inf
     ok = active & np.isfinite(D) & np.isfinite(log_psi)
-    terms = np.where(
-        ok,
-        (a - 1.0) * np.where(ok, D, 0.0)
-        + a * np.where(ok, log_phi, 0.0)
-        + (1.0 - a) * np.where(ok, log_psi, 0.0),
-        -np.inf,
-    )
     if not np.any(ok):
         return math.inf
-    return float(special.logsumexp(terms[ok]) / (a - 1.0))
+    # sum phi^a psi^(1-a) c = sum phi e^{(a-1) v}, v = D + log phi - log psi (+inf: a zero term,
+    # alpha < 1 only), summed stably near alpha = 1 (_log_power_mean)
+    v = np.where(ok, np.where(ok, D, 0.0) + log_phi - np.where(ok, log_psi, 0.0), np.inf)
+    return _log_power_mean(log_phi[active], v[active], a - 1.0)
 
 
 def _log_normalise(
