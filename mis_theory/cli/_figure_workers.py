@@ -331,13 +331,22 @@ class FigureWorkers:
     def finish(self, job: Any) -> dict[str, str]:
         """Send ``job``, collect every figure (drawing the missing ones here); name -> path in
         the order of ``names``."""
-        self._finished = True
         paths: dict[str, str] = {}
+        reason = ""
         if self.workers:
-            data = _frame(("job", job))
-            for w in self.workers:
-                w.outbox += data
-            self._exchange(time.monotonic() + self.timeout)
+            try:
+                data = _frame(("job", job))
+            except Exception as exc:  # noqa: BLE001 - not picklable: every figure drawn here
+                for w in self.workers:
+                    w.eof = True
+                reason = f"the job cannot be sent to a worker: {exc!r}"
+            else:
+                for w in self.workers:
+                    w.outbox += data
+                self._exchange(time.monotonic() + self.timeout)  # Ctrl-C here: close() kills
+                reason = "the worker ended without answering (died or timed out)"
+        self._finished = True
+        if self.workers:
             for w in self.workers:
                 for name in w.names:
                     status, value = (w.results or {}).get(name, ("missing", ""))
@@ -346,7 +355,7 @@ class FigureWorkers:
                     elif status == "error":
                         self.failures[name] = value
                     elif w.results is None:
-                        self.failures[name] = "the worker ended without answering (died or timed out)"
+                        self.failures[name] = reason
                     else:
                         self.failures[name] = "the worker did not draw it"
             if any(w.results is None for w in self.workers):

@@ -126,7 +126,13 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         "the index proved for adaptively collected samples (mis_theory.adaptive)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument(
+        "--no-figures",
+        action="store_true",
+        help="skip the PNG figures (by default drawn by 2 forked worker processes while the "
+        "runs compute, on Linux; MIS_THEORY_FIGURE_WORKERS=N sets the number, 0 draws them "
+        "in this process after the runs)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON summary on stdout")
     p.set_defaults(func=run)
     return p

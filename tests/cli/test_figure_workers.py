@@ -150,10 +150,20 @@ def test_failed_worker_figures_are_drawn_here(tmp_path, mode):
     assert first is not None and _wait_gone(first)
 
 
+def test_unpicklable_job_is_drawn_here(tmp_path):
+    toy = Toy(tmp_path)
+    pool = FigureWorkers.start(toy, NAMES, workers=2)
+    first = pool.pid
+    job = lambda: None  # noqa: E731 - pickle refuses a lambda
+    paths = pool.finish(job)
+    assert sorted(paths) == sorted(NAMES) and toy.drawn_here == NAMES
+    assert all("cannot be sent" in reason for reason in pool.failures.values())
+    assert first is not None and _gone(first)
+
+
 def test_hung_worker_times_out_and_is_killed(tmp_path):
     toy = Toy(tmp_path, {"a": "hang"})
     pool = FigureWorkers.start(toy, NAMES, workers=2, timeout=0.5)
-    pool.workers[0].pump_in()
     first = pool.pid
     t0 = time.monotonic()
     paths = pool.finish(1)
