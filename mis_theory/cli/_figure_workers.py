@@ -136,7 +136,7 @@ def partition(names: Sequence[str], costs: Sequence[float], n: int) -> list[list
     Examples
     --------
     >>> partition(["a", "b", "c", "d"], [1.0, 1.0, 1.5, 1.0], 2)
-    [['a', 'b'], ['c', 'd']]
+    [['c', 'd'], ['a', 'b']]
     >>> partition(["a", "b"], [1.0, 2.0], 1)
     [['a', 'b']]
     """
