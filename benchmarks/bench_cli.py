@@ -1,6 +1,6 @@
 """Command-line latency: import, ``--help`` and one end-to-end ``mis-theory lqg`` run.
 
-    python benchmarks/bench_cli.py [--repeat 5] [--json]
+    python benchmarks/bench_cli.py [--repeat 5] [--serial-figures] [--json]
 
 Each command runs as a fresh process, ``--repeat`` times after one warm-up (so the OS file
 cache, numba's on-disk compile cache and the on-disk arm-means cache are warm, as for a user's
@@ -13,7 +13,12 @@ T = 5000, figures included, <= 1.5 s end to end.
 The reference printed with the LQG row is the same run inside a warm process
 (``run_experiment`` of the same configuration, no figures, best of ``--repeat``): the
 difference is the command line's own overhead (interpreter start, imports, problem set-up from
-the caches, checkpoint and result files, the four PNG figures).
+the caches, checkpoint and result files, and whatever of the five PNG figures is not hidden
+behind the run). On Linux the command draws the figures in two forked worker processes that
+import matplotlib while the run computes (:mod:`mis_theory.cli._figure_workers`), so only
+about half of the drawing is left after the run; ``--serial-figures`` adds the same command
+with ``MIS_THEORY_FIGURE_WORKERS=0`` (every figure drawn in the main process after the run)
+for comparison.
 """
 
 from __future__ import annotations
@@ -48,7 +53,9 @@ def _cli(*args: str) -> list[str]:
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 
 
-def _time(cmd: list[str], repeat: int, fresh_dir: bool = False) -> dict[str, float]:
+def _time(
+    cmd: list[str], repeat: int, fresh_dir: bool = False, env: dict[str, str] | None = None
+) -> dict[str, float]:
     walls, cpus = [], []
     for i in range(repeat + 1):  # the first run warms the caches and is not counted
         extra = []
@@ -56,7 +63,9 @@ def _time(cmd: list[str], repeat: int, fresh_dir: bool = False) -> dict[str, flo
             extra = ["--out", tempfile.mkdtemp(prefix="bench-cli-")]
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
-        subprocess.run(cmd + extra, check=True, stdout=subprocess.DEVNULL, cwd=ROOT, env=ENV)
+        subprocess.run(
+            cmd + extra, check=True, stdout=subprocess.DEVNULL, cwd=ROOT, env=env or ENV
+        )
         wall = time.perf_counter() - t0
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -91,6 +100,11 @@ print(best)
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument(
+        "--serial-figures",
+        action="store_true",
+        help="also time the LQG run with MIS_THEORY_FIGURE_WORKERS=0 (figures after the run)",
+    )
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     env_note = f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}"
@@ -105,6 +119,13 @@ def main(argv: list[str] | None = None) -> int:
             1.5,
         ),
     }
+    lqg_row = list(rows)[-1]
+    if args.serial_figures:
+        serial_env = {**ENV, "MIS_THEORY_FIGURE_WORKERS": "0"}
+        rows[lqg_row.replace("(figures included)", "(figures, MIS_THEORY_FIGURE_WORKERS=0)")] = (
+            _time(_cli(*LQG_ARGS), args.repeat, fresh_dir=True, env=serial_env),
+            1.5,
+        )
     reference = _in_process_run(args.repeat)
     if args.json:
         print(
@@ -119,14 +140,15 @@ def main(argv: list[str] | None = None) -> int:
         )
         return 0
     print(f"# command-line latency ({env_note}; best of {args.repeat} after a warm-up)")
-    print(f"{'command':<92} {'best s':>7} {'median s':>9} {'cpu s':>7} {'target':>7}")
+    width = max(len(name) for name in rows)
+    print(f"{'command':<{width}} {'best s':>7} {'median s':>9} {'cpu s':>7} {'target':>7}")
     for name, (r, target) in rows.items():
         flag = "" if r["best_s"] <= target else "  (over target)"
         print(
-            f"{name:<92} {r['best_s']:>7.3f} {r['median_s']:>9.3f} {r['cpu_s']:>7.3f} "
+            f"{name:<{width}} {r['best_s']:>7.3f} {r['median_s']:>9.3f} {r['cpu_s']:>7.3f} "
             f"{target:>7.2f}{flag}"
         )
-    e2e = rows[list(rows)[-1]][0]["best_s"]
+    e2e = rows[lqg_row][0]["best_s"]
     print(
         f"same OPTIMIST run inside a warm process: {reference:.3f} s; command-line overhead "
         f"{e2e - reference:.3f} s"
