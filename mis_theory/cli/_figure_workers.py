@@ -123,9 +123,7 @@ def worker_count(n_figures: int, environ: dict[str, str] | None = None) -> int:
 def _can_fork() -> bool:
     """Linux, :func:`os.fork` available, and no other thread (a threaded fork may deadlock)."""
     return (
-        sys.platform.startswith("linux")
-        and hasattr(os, "fork")
-        and threading.active_count() == 1
+        sys.platform.startswith("linux") and hasattr(os, "fork") and threading.active_count() == 1
     )
 
 
@@ -514,9 +512,7 @@ class FigureWorkers:
         finally:
             os._exit(code)
 
-    def _serve(
-        self, mine: _Worker, warm_error: str | None, children: Sequence[int] = ()
-    ) -> None:
+    def _serve(self, mine: _Worker, warm_error: str | None, children: Sequence[int] = ()) -> None:
         """A worker's loop: context, then job; answer, reap ``children``, ``os._exit``."""
         code = 1
         try:

@@ -342,7 +342,7 @@ def run(args: argparse.Namespace) -> int:
 
         try:
             workers = FigureWorkers.start(
-                LQGFigures(args.out, runs=args.runs), figure_names(agents)
+                LQGFigures(args.out, agents=len(agents), runs=args.runs), figure_names(agents)
             )
         except ValueError as exc:  # MIS_THEORY_FIGURE_WORKERS is not a count
             raise CLIError(str(exc)) from None

@@ -50,15 +50,20 @@ FIGURES: dict[str, str] = {
     "regret_measures": "regret_measures.png",
 }
 
-#: rough drawing cost of each figure once the results are known (relative units, measured at
-#: K = 100, T = 5000, one run: ``arm_means`` is rendered before the results arrive)
-_COST: dict[str, float] = {
-    "regret": 1.0,
-    "selected_arms": 0.8,
-    "arm_means": 0.0,
-    "regret_bounds": 1.4,
-    "regret_measures": 1.0,
-}
+
+def _cost(name: str, agents: int, runs: int) -> float:
+    """Rough seconds to draw ``name`` once the results are known (fitted at K = 100,
+    T = 5000 with 1-3 agents and 1-8 runs on a 2-core machine; ``arm_means`` is rendered
+    before the results arrive)."""
+    if name == "regret":
+        return 0.13 + 0.01 * agents
+    if name == "selected_arms":
+        return 0.1 * agents  # one panel per agent
+    if name == "regret_bounds":
+        return 0.17 + 0.03 * runs  # realised_beta of every OPTIMIST run
+    if name == "regret_measures":
+        return 0.1 + 0.03 * agents + (0.05 * agents if runs > 1 else 0.0)  # bands
+    return 0.0
 
 
 @dataclass(frozen=True)
@@ -294,8 +299,9 @@ class LQGFigures:
     ----------
     out_dir : path
         Where the PNGs go (the names of :data:`FIGURES`; written atomically).
-    runs : int, optional
-        Runs per agent (with several, :meth:`warm` also imports the confidence-band code).
+    agents, runs : int, optional
+        Number of agents and of runs per agent: the drawing costs (:meth:`cost`) grow with
+        them, and with several runs :meth:`warm` also imports the confidence-band code.
 
     Examples
     --------
@@ -312,8 +318,9 @@ class LQGFigures:
     True
     """
 
-    def __init__(self, out_dir: str | os.PathLike[str], *, runs: int = 1) -> None:
+    def __init__(self, out_dir: str | os.PathLike[str], *, agents: int = 1, runs: int = 1) -> None:
         self.out_dir = Path(out_dir)
+        self.agents = int(agents)
         self.runs = int(runs)
         self._ready: dict[str, bytes] = {}
 
@@ -333,8 +340,10 @@ class LQGFigures:
             import scipy.special  # noqa: F401  (Student-t bands of mean_ci_curve)
 
     def cost(self, name: str) -> float:
-        """Relative drawing cost of ``name`` once the results are known."""
-        return _COST[name]
+        """Estimated seconds to draw ``name`` once the results are known."""
+        if name not in FIGURES:
+            raise ValueError(f"name must be one of {sorted(FIGURES)}, got {name!r}")
+        return _cost(name, self.agents, self.runs)
 
     def prepare(self, names: Sequence[str], context: ArmTable) -> None:
         """Before the results: render the figures of ``names`` that need only ``context``."""
