@@ -264,14 +264,18 @@ def test_cli_workers_write_the_serial_figures(tmp_path, monkeypatch, capfd, spy)
 
 
 def test_cli_worker_failure_still_writes_every_figure(tmp_path, monkeypatch, capfd, spy):
+    """The second worker raises on its first figure; the first one dies (SIGKILL) on its
+    first figure, so none of its figures is answered."""
     pools, drawn_here = spy
     draw = _lqg_figures.LQGFigures.draw  # the spy
+    seen: list[str] = []  # per process after the fork
 
     def failing(self, name, job):
-        if os.getpid() != PARENT and name in ("regret", "regret_bounds"):
-            if name == "regret":
-                raise RuntimeError("broken worker")
-            os.kill(os.getpid(), signal.SIGKILL)  # a worker dies mid-way
+        if os.getpid() != PARENT and not seen:
+            seen.append(name)
+            if os.getppid() == PARENT:  # the first worker (its siblings are its children)
+                os.kill(os.getpid(), signal.SIGKILL)
+            raise RuntimeError(f"broken worker on {name}")
         return draw(self, name, job)
 
     monkeypatch.setattr(_lqg_figures.LQGFigures, "draw", failing)
@@ -281,8 +285,11 @@ def test_cli_worker_failure_still_writes_every_figure(tmp_path, monkeypatch, cap
     for path in figures.values():
         assert _pixels(path).shape[0] > 100
     pool = pools[-1]
-    assert {"regret", "regret_bounds"} <= set(pool.failures) <= set(drawn_here)
-    assert "broken worker" in pool.failures["regret"]
+    dying, raising = (w.names for w in pool.workers)
+    assert set(pool.failures) == {raising[0], *dying}
+    assert sorted(drawn_here) == sorted(pool.failures)  # the others came from the worker
+    assert f"broken worker on {raising[0]}" in pool.failures[raising[0]]  # its traceback
+    assert all("without answering" in pool.failures[n] for n in dying)
 
 
 def test_cli_no_figures_and_env_zero_fork_nothing(tmp_path, monkeypatch, capfd):
