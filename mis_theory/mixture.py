@@ -157,7 +157,11 @@ class VariationalBound:
         Variational parameters: ``phi.sum(1) == zeta``, ``psi.sum(0) == beta``.
     status : str
         cvxpy status (``"optimal"``, ...), or ``"infinite"`` when some target component has
-        infinite divergence to every behavioural component (the family is then trivial).
+        infinite divergence to every behavioural component (the family is then trivial), or
+        ``"overflow"`` when :math:`(\alpha-1)D_\alpha(P_l\|Q_k)` exceeds float range (alpha
+        ~ 1e155) and the program is not solved. Whatever the status (Clarabel reports
+        ``"infeasible"`` or ``"unbounded"`` for some feasible programs at alpha >= 5), ``D``
+        is the exact value at the returned feasible point, polished from the (A.71) start.
     solver_D : float
         The bound at the raw solver output (before the exact block-coordinate polish).
     iterations : int
@@ -586,33 +590,33 @@ def mixture_harmonic_bound(
 # ----------------------------------------------------------------------------- variational bound
 def _log_power_mean(log_w: NDArray[np.float64], v: NDArray[np.float64], u: float) -> float:
     r""":math:`\frac1u\log\bigl(\sum_i w_i e^{u v_i}/\sum_i w_i\bigr)` (nats), accurate as
-    :math:`u = \alpha - 1 \to 0`.
+    :math:`u = \alpha - 1 \to 0` and without overflow for :math:`|u v_i|` beyond float range.
 
     ``log_w`` are finite log weights, ``v`` values in :math:`(-\infty, +\infty]`; for
     :math:`u < 0` an infinite :math:`v_i` contributes :math:`e^{uv_i} = 0`, for :math:`u > 0`
     it makes the result ``inf``. The direct form ``logsumexp(log_w + u v) / u`` loses
     :math:`\epsilon\max_i|\log w_i|/|u|` (0.27 nats at :math:`|u| = 10^{-15}` with weights
-    1/2: issue 10, ``tests/fuzz/test_variational_fuzz.py``); here the log of the normalised
-    sum, when below 0.5 in magnitude, is :math:`\mathrm{log1p}(\sum_i \bar w_i\,
-    \mathrm{expm1}(u v_i))`, whose absolute error is :math:`O(\epsilon\,|u|\sum\bar w_i|v_i|)`.
-    The weights are normalised (:math:`\sum\zeta_l = 1` holds only to rounding, which
-    :math:`1/u` would amplify).
+    1/2) and overflows once :math:`u v_i > 1.8\cdot10^{308}` (alpha ~ 1e155; issue 10,
+    ``tests/fuzz/test_variational_fuzz.py``). Here :math:`v` is shifted by :math:`m = \max v`
+    (:math:`\min v` for :math:`u < 0`), so every exponent :math:`x_i = u(v_i - m) \le 0`, and
+    the result is :math:`m + \log S/u`, :math:`S = \sum_i\bar w_i e^{x_i} \in (0, 1]`, with
+    :math:`\log S = \mathrm{log1p}(\sum_i\bar w_i\,\mathrm{expm1}(x_i))` (terms of one sign:
+    no cancellation) when :math:`S \ge e^{-1/2}`. The weights are normalised
+    (:math:`\sum\zeta_l = 1` holds only to rounding, which :math:`1/u` would amplify).
     """
     fin = np.isfinite(v)
     if u > 0.0 and not np.all(fin):
         return math.inf
+    if not np.any(fin):  # u < 0 and every term is e^{-inf} = 0
+        return math.inf
     lwn = log_w - float(special.logsumexp(log_w))
-    x = u * v[fin]
-    y = float(special.logsumexp(lwn[fin] + x)) if np.any(fin) else -math.inf
-    if not abs(y) <= 0.5:  # far from 0 (or -inf: every term is 0): the direct form is accurate
-        return y / u if math.isfinite(y) else (math.inf if u < 0.0 else -math.inf)
-    pos, neg = x > 0.0, x < 0.0
-    with np.errstate(divide="ignore"):
-        # log|expm1(x)|, never overflowing: x + log(1 - e^{-x}) for x > 0
-        lem = np.where(pos, x + np.log(-np.expm1(-np.abs(x))), np.log(-np.expm1(np.where(neg, x, -1.0))))
-    terms = np.where(pos, 1.0, -1.0) * np.exp(lwn[fin] + lem) * (pos | neg)
-    s = math.fsum(terms.tolist()) - math.fsum(np.exp(lwn[~fin]).tolist())
-    return math.log1p(s) / u
+    m = float(np.max(v[fin])) if u > 0.0 else float(np.min(v[fin]))
+    with np.errstate(over="ignore"):  # an overflow is -inf here: a zero term
+        x = np.where(fin, u * (np.where(fin, v, m) - m), -np.inf)
+    y = float(special.logsumexp(lwn + x))  # log S, in [log w_m, 0]
+    if y >= -0.5:
+        y = math.log1p(math.fsum((np.exp(lwn) * np.expm1(x)).tolist()))
+    return m + y / u + 0.0
 
 
 def _bound_value(
@@ -647,11 +651,13 @@ def _log_normalise(
     empty = ~np.isfinite(m)
     m_safe = np.where(empty, 0.0, m)
     s = np.sum(np.exp(v - m_safe), axis=axis, keepdims=True)
-    lse = m_safe + np.log(np.where(empty, 1.0, s))
+    log_s = np.log(np.where(empty, 1.0, s))
     ok = np.isfinite(v) & ~empty
     tot = np.broadcast_to(np.expand_dims(log_total, axis), v.shape)
+    # (v - m) - log s, not v - (m + log s): with |v| ~ 1e8 (far means at small alpha) the
+    # rounded m + log s put the slice sums 4e-9 off their totals (issue 10 fuzz)
     return np.where(
-        ok, np.where(ok, v, 0.0) - lse + np.where(np.isfinite(tot), tot, 0.0), -np.inf
+        ok, (np.where(ok, v, 0.0) - m_safe) - log_s + np.where(np.isfinite(tot), tot, 0.0), -np.inf
     ) + np.where(np.isfinite(tot) | ~ok, 0.0, -np.inf)
 
 
@@ -669,7 +675,12 @@ def _psi_given_phi(
     split; its terms vanish).
     """
     ok = np.isfinite(log_phi) & np.isfinite(D)
-    u = np.where(ok, (a - 1.0) / a * np.where(ok, D, 0.0) + np.where(ok, log_phi, 0.0), -np.inf)
+    # (a - 1) (D / a), not ((a - 1) / a) D: for a subnormal alpha (a - 1) / a is -inf and
+    # D = 0, whose product was NaN (issue 10); D / a stays finite (D_alpha = O(alpha))
+    with np.errstate(over="ignore"):
+        Da = np.where(ok, D, 0.0) / a
+    ok = ok & np.isfinite(Da)
+    u = np.where(ok, (a - 1.0) * np.where(ok, Da, 0.0) + np.where(ok, log_phi, 0.0), -np.inf)
     out = _log_normalise(u, log_beta, axis=0)
     empty = ~np.any(ok, axis=0)
     if np.any(empty):
@@ -737,7 +748,12 @@ def _cvx_solve(
             cp.sum(cp.multiply(np.where(finite, D, 0.0), phi)) + cp.sum(cp.rel_entr(phi, psi))
         )
     else:
-        logc = (a - 1.0) * np.where(finite, D, 0.0)
+        with np.errstate(over="ignore"):
+            logc = (a - 1.0) * np.where(finite, D, 0.0)
+        if not np.all(np.isfinite(logc)):
+            # (alpha - 1) D_lk beyond float range (alpha ~ 1e155): no scaling of the c_lk fits
+            # a double; the exact polish of the (A.71) start alone gives the (valid) bound
+            return None, "overflow"
         ref = float(np.min(logc[finite])) if a > 1.0 else float(np.max(logc[finite]))
         shifted = logc - ref  # >= 0 for a > 1, <= 0 for a < 1
         # Entries whose scaled coefficient exceeds _PRUNE (1e8) are held at phi = 0 in the solver (a

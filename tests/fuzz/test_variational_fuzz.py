@@ -94,8 +94,9 @@ def fuzz(ci: int) -> Any:
 def _mp_renyi(mu_p: np.ndarray, cov_p: np.ndarray, mu_q: np.ndarray, cov_q: np.ndarray,
               a: float) -> tuple[float, float]:
     """Gaussian ``D_alpha(P||Q)`` in 50-digit mpmath (closed form, Gil et al. 2013), and the
-    smallest eigenvalue of ``Sigma_alpha`` relative to its largest (``nan`` for KL)."""
-    with mp.workdps(50):
+    smallest eigenvalue of ``Sigma_alpha`` relative to its largest (``nan`` for KL); the
+    working precision grows with |log10 alpha| (alpha Sigma_Q + (1 - alpha) Sigma_P cancels)."""
+    with mp.workdps(50 + int(abs(math.log10(a)))):
         Sp, Sq = mp.matrix(cov_p.tolist()), mp.matrix(cov_q.tolist())
         dm = mp.matrix((mu_p - mu_q).tolist())
         d = len(mu_p)
@@ -107,7 +108,8 @@ def _mp_renyi(mu_p: np.ndarray, cov_p: np.ndarray, mu_q: np.ndarray, cov_q: np.n
         A = mp.mpf(a)
         Sa = A * Sq + (1 - A) * Sp
         ev = mp.eigsy(Sa, eigvals_only=True)
-        rel = float(min(ev) / max(abs(e) for e in ev))
+        top = max(abs(e) for e in ev)
+        rel = float(min(ev) / top) if top > 0 else -1.0
         if min(ev) <= 0:
             return math.inf, rel
         quad = (dm.T * mp.inverse(Sa) * dm)[0]
@@ -159,6 +161,7 @@ ALPHAS = st.one_of(
     st.sampled_from([1.0 + 1e-15, 1.0 + 1e-9, 2.0]),
     st.floats(1.01, 2.0),
     st.sampled_from([5.0, 50.0, 1000.0]),
+    st.sampled_from([5e-324, 1e-300, 1e160, 1e300]),  # (alpha - 1) D beyond float range
 )
 
 
@@ -352,6 +355,39 @@ def test_regression_near_one_continuous_in_alpha() -> None:
         for a in (1.0 - eps, 1.0 + eps):
             assert abs(_solve(tm, bm, a).D - kl) <= 2e-9 + 1e-12
             assert abs(M.mixture_harmonic_bound(tm, bm, a) - mh1) <= 2e-9 + 1e-12
+
+
+@pytest.mark.parametrize("alpha", [5e-324, 1e-310, 1e160, 1e300])
+def test_regression_extreme_alpha(alpha: float) -> None:
+    """Defect found by this fuzzer: for alpha >= ~1e155 the solver scaling (alpha - 1) D_lk
+    overflowed: RuntimeWarnings and ``D = inf`` for a finite divergence (``mixture_harmonic_bound``
+    too); for a subnormal alpha the psi update formed ((alpha - 1) / alpha) D = -inf * 0 = NaN:
+    RuntimeWarnings and ``D = inf``. Now: no warning, the exact value at the returned point
+    (mpmath), an upper bound on the certified lower bound, and exact for duplicate components."""
+    tm = GaussianMixture([0.3, 0.7], [Gaussian(0.0, 1.0), Gaussian(0.5, 0.8)])
+    bm = GaussianMixture([0.5, 0.5], [Gaussian(-0.2, 1.0), Gaussian(0.4, 0.9)])
+    case = Case(tm, bm, alpha, 1.0, False)
+    v = _check_case(case)
+    assert math.isfinite(v.D)
+    dup = Case(GaussianMixture([0.3, 0.7], [tm.components[0]] * 2),
+               GaussianMixture([0.5, 0.5], [bm.components[0]] * 2), alpha, 1.0, True)
+    _check_case(dup)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        mh = M.mixture_harmonic_bound(tm, bm, alpha)
+    assert v.D <= mh * (1 + 1e-12) and math.isfinite(mh) and mh >= 0.0
+
+
+def test_regression_feasible_psi_far_means_small_alpha() -> None:
+    """Defect found by the thorough profile: with means ~1e4 apart at alpha = 1e-3 the psi
+    update works with logs ~ -1e8, and ``_log_normalise`` formed ``v - (m + log s)``, whose
+    rounding put the psi column sum 4.3e-9 off beta (an infeasible point). Now within 1e-13,
+    and the bound equals the mpmath closed form (duplicate components)."""
+    g = Gaussian([-248.22309171110945, 1203.3447242916259], [0.3530585630408593, 35.30585630408593])
+    q = Gaussian([8725.468620159825, 6337.212376177671], [4.47736303184423, 447.73630318442304])
+    tm = GaussianMixture([0.9996083146075878, 0.0003916853924121879], [g, g])
+    v = _check_case(Case(tm, GaussianMixture([1.0], [q]), 1e-3, 100.0, True))
+    assert abs(float(np.exp(v.log_psi).sum()) - 1.0) <= 1e-13  # type: ignore[arg-type]
 
 
 def test_infinite_family_but_finite_divergence_d2() -> None:
