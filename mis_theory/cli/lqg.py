@@ -354,6 +354,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace, agents: list[str], workers: FigureWorkers | None) -> int:
+    """The experiment and its outputs; ``workers`` (None with ``--no-figures``) draw the
+    figures, started by :func:`run` before the experiment's imports."""
     from mis_theory.experiments import CheckpointMismatchError, run_experiment
     from mis_theory.experiments._lqg_figures import FigureJob, FigureProblem
     from mis_theory.experiments.lqg import LQGBandit, lqg_config
