@@ -679,8 +679,8 @@ def _psi_given_phi(
     # D = 0, whose product was NaN (issue 10); D / a stays finite (D_alpha = O(alpha))
     with np.errstate(over="ignore"):
         Da = np.where(ok, D, 0.0) / a
-    ok = ok & np.isfinite(Da)
-    u = np.where(ok, (a - 1.0) * np.where(ok, Da, 0.0) + np.where(ok, log_phi, 0.0), -np.inf)
+        ok = ok & np.isfinite(Da)
+        u = np.where(ok, (a - 1.0) * np.where(ok, Da, 0.0) + np.where(ok, log_phi, 0.0), -np.inf)
     out = _log_normalise(u, log_beta, axis=0)
     empty = ~np.any(ok, axis=0)
     if np.any(empty):
@@ -720,6 +720,8 @@ def _polish(
     sweeps = 0
     for _ in range(max_sweeps):
         new_phi = phi_of(log_psi)
+        if np.any((zeta > 0) & ~np.any(np.isfinite(new_phi), axis=1)):
+            break  # a row of psi underflowed to 0 (subnormal alpha): phi would be infeasible
         new_psi = _psi_given_phi(D, a, new_phi, log_beta, zeta)
         val = _bound_value(D, a, new_phi, new_psi)
         if not val < best:
@@ -1812,12 +1814,17 @@ def _laplace_modes(
         return -v, -g
 
     for x0 in starts:
-        res = optimize.minimize(
-            neg, x0, jac=True, method="BFGS", options={"gtol": 1e-9, "maxiter": 300}
-        )
-        x = res.x
-        val, _, H = lf.all(x)
+        # at absurd orders (alpha = 1e160) log f overflows along the BFGS line search: such a
+        # start gives no mode (no RuntimeWarning; the caller then refuses clearly; issue 10)
+        with np.errstate(over="ignore", invalid="ignore"):
+            res = optimize.minimize(
+                neg, x0, jac=True, method="BFGS", options={"gtol": 1e-9, "maxiter": 300}
+            )
+            x = res.x
+            val, _, H = lf.all(x)
         assert H is not None
+        if not (np.all(np.isfinite(x)) and math.isfinite(val) and np.all(np.isfinite(H))):
+            continue
         try:
             L = np.linalg.cholesky(-0.5 * (H + H.T))
         except np.linalg.LinAlgError:

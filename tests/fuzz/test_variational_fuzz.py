@@ -79,6 +79,12 @@ from mis_theory.renyi import renyi_divergence
 
 THOROUGH = os.environ.get("HYPOTHESIS_PROFILE", "ci") == "thorough"
 EPS = float(np.finfo(float).eps)
+#: how often each invariant was reached (for the README numbers; asserted by nothing)
+COUNTS: dict[str, int] = {}
+
+
+def _count(key: str) -> None:
+    COUNTS[key] = COUNTS.get(key, 0) + 1
 
 
 def fuzz(ci: int) -> Any:
@@ -234,6 +240,8 @@ def _check_case(c: Case, *, reference: bool = True) -> M.VariationalBound:
     a, tm, bm = c.alpha, c.target, c.behaviour
     L, K, d = tm.n_components, bm.n_components, tm.dim
     v = _solve(tm, bm, a)
+    _count("cases")
+    _count(f"alpha {'<1' if a < 1 else '=1' if a == 1 else '<=2' if a <= 2 else '>2'}")
     # 1. finite >= 0 or +inf, never NaN
     assert isinstance(v.D, float) and not math.isnan(v.D), v
     assert v.D >= 0.0
@@ -255,7 +263,10 @@ def _check_case(c: Case, *, reference: bool = True) -> M.VariationalBound:
     if not near_boundary:
         assert math.isinf(v.D) == inf_expected, (v.D, Dm, zeta, beta)
         assert (v.status == "infinite") == inf_expected, v.status
+    if not near_boundary:
+        _count("inf checked")
     if math.isinf(v.D):
+        _count("inf")
         return v
     # 2. feasibility and the value at the returned point
     assert v.log_phi is not None and v.log_psi is not None
@@ -268,12 +279,14 @@ def _check_case(c: Case, *, reference: bool = True) -> M.VariationalBound:
     # 4. exact cases
     if (L == 1 and K == 1) or c.duplicate:
         exact = Dm[0, 0]
+        _count("exact")
         assert abs(v.D - exact) <= 1e-9 * (1.0 + exact) + tol, (v.D, exact)
     # 5. documented order against the harmonic-mean bounds (library closed forms)
     Dlib = np.array([[renyi_divergence(pl, qk, a) for qk in bm.components]
                      for pl in tm.components])
     if L == 1:
         h = float(M.log_harmonic_mean_bound(Dlib[0], beta))
+        _count("harmonic equality")
         assert abs(v.D - h) <= 1e-9 * (1.0 + abs(h)) + tol, (v.D, h)
     mh = M.mixture_harmonic_bound(tm, bm, a)
     assert v.D <= mh + 1e-9 * (1.0 + abs(mh)) + tol, (v.D, mh)
@@ -293,15 +306,22 @@ def _check_case(c: Case, *, reference: bool = True) -> M.VariationalBound:
     if reference:
         b = renyi_bracket(tm.components[0] if L == 1 else tm, bm, a, variational=False)
         assert b.lower <= v.D + tol, (b.lower, b.lower_method, v.D)
+        _count("bracket lower")
         if L == 1 and d == 1:
-            q = M.renyi_quadrature(tm.components[0], bm, a)
+            try:
+                q = M.renyi_quadrature(tm.components[0], bm, a)
+            except ValueError as exc:  # its documented refusal (alpha = 1e160: rounding)
+                assert "renyi_quadrature" in str(exc), exc
+                _count("quadrature refused")
+                return v
             if math.isinf(q.D):
                 raise AssertionError(f"finite bound {v.D} but quadrature says inf")
             assert v.D >= q.D - q.error - tol, (v.D, q)
+            _count("quadrature")
     return v
 
 
-@fuzz(110)
+@fuzz(200)
 @given(cases())
 def test_valid_inputs_fuzz(case: Case) -> None:
     _check_case(case)
@@ -388,6 +408,27 @@ def test_regression_feasible_psi_far_means_small_alpha() -> None:
     tm = GaussianMixture([0.9996083146075878, 0.0003916853924121879], [g, g])
     v = _check_case(Case(tm, GaussianMixture([1.0], [q]), 1e-3, 100.0, True))
     assert abs(float(np.exp(v.log_psi).sum()) - 1.0) <= 1e-13  # type: ignore[arg-type]
+
+
+def test_regression_subnormal_alpha_feasible_phi() -> None:
+    """Defect found by the thorough profile: at alpha = 5e-324 the closed form returns
+    rounding noise D ~ 7e-14, so (alpha - 1) D / alpha ~ -1e10 and a whole row of psi
+    underflowed to 0; the polish then produced a phi row summing to 0 instead of zeta_l (an
+    infeasible point whose value ignores that target component), and in d = 2 the psi update
+    overflowed (RuntimeWarning). The polish now stops before an infeasible sweep."""
+    tm = GaussianMixture([0.9690391519492841, 0.030960848050715944],
+                         [Gaussian(0.0, 0.017894285780859994), Gaussian(0.0, 61.13076570151446)])
+    bm = GaussianMixture([1.0], [Gaussian(0.0, 56.72411599894816)])
+    v = _check_case(Case(tm, bm, 5e-324, 1.0, False))
+    np.testing.assert_allclose(np.exp(v.log_phi).sum(axis=1), tm.weights, rtol=1e-12)  # type: ignore[arg-type]
+    c = [[3.733632177658898, -3.47060427083015], [-3.47060427083015, 3.226235959915725]]
+    tm2 = GaussianMixture([0.3, 0.7], [Gaussian([0.0, 0.0], c), Gaussian([0.0, 0.0], [1.0, 2.0])])
+    bm2 = GaussianMixture([0.77, 0.23], [
+        Gaussian([0.0, 0.0], [[3128.0420043467752, 1572.3299463872984],
+                              [1572.3299463872984, 790.3906005548035]]),
+        Gaussian([0.0, 0.0], [[35.5458327571973, 22.093249814257273],
+                              [22.093249814257273, 13.732579394689198]])])
+    _check_case(Case(tm2, bm2, 5e-324, 1e5, False))
 
 
 def test_infinite_family_but_finite_divergence_d2() -> None:
