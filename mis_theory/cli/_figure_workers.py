@@ -57,6 +57,9 @@ DEFAULT_WORKERS = 2
 DEFAULT_TIMEOUT_S = 120.0
 
 _HEADER = struct.Struct("<Q")
+#: capacity asked for each job pipe (Linux's default limit for a user): a job of this size is
+#: written at once, and the main process can go on while the workers read it
+_PIPE_SIZE = 1 << 20
 
 
 class FigureSet(Protocol):
@@ -190,6 +193,10 @@ class _Worker:
     def __init__(self, names: list[str]) -> None:
         self.names = names
         self.job_r, self.job_w = os.pipe()  # main -> worker
+        with contextlib.suppress(AttributeError, OSError):  # room for a whole job (Linux)
+            import fcntl
+
+            fcntl.fcntl(self.job_w, fcntl.F_SETPIPE_SZ, _PIPE_SIZE)
         self.reply_r, self.reply_w = os.pipe()  # worker -> main
         self.outbox = bytearray()
         self.inbox = bytearray()
@@ -274,6 +281,7 @@ class FigureWorkers:
         self.failures: dict[str, str] = {}
         """Figures the main process drew itself, with the reason (for tests and diagnostics)."""
         self._finished = False
+        self._reason: str | None = None  # set by submit(): why a missing answer is missing
 
     @classmethod
     def start(
@@ -326,23 +334,31 @@ class FigureWorkers:
             w.outbox += data
             w.pump_out()
 
+    def submit(self, job: Any) -> None:
+        """Queue ``job`` for every worker and write what the pipes take now (never blocks);
+        the main process may do other work before :meth:`finish`."""
+        if self._reason is not None or not self.workers:
+            return
+        try:
+            data = _frame(("job", job))
+        except Exception as exc:  # noqa: BLE001 - not picklable: every figure drawn here
+            for w in self.workers:
+                w.eof = True
+            self._reason = f"the job cannot be sent to a worker: {exc!r}"
+            return
+        for w in self.workers:
+            w.outbox += data
+            w.pump_out()
+        self._reason = "the worker ended without answering (died or timed out)"
+
     def finish(self, job: Any) -> dict[str, str]:
-        """Send ``job``, collect every figure (drawing the missing ones here); name -> path in
-        the order of ``names``."""
+        """Send ``job`` (unless :meth:`submit` did), collect every figure (drawing the missing
+        ones here); name -> path in the order of ``names``."""
         paths: dict[str, str] = {}
-        reason = ""
+        self.submit(job)
+        reason = self._reason or ""
         if self.workers:
-            try:
-                data = _frame(("job", job))
-            except Exception as exc:  # noqa: BLE001 - not picklable: every figure drawn here
-                for w in self.workers:
-                    w.eof = True
-                reason = f"the job cannot be sent to a worker: {exc!r}"
-            else:
-                for w in self.workers:
-                    w.outbox += data
-                self._exchange(time.monotonic() + self.timeout)  # Ctrl-C here: close() kills
-                reason = "the worker ended without answering (died or timed out)"
+            self._exchange(time.monotonic() + self.timeout)  # Ctrl-C here: close() kills
         self._finished = True
         if self.workers:
             for w in self.workers:

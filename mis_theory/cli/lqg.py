@@ -404,9 +404,13 @@ def _run(args: argparse.Namespace, agents: list[str], workers: FigureWorkers | N
     except ConnectionError as exc:
         raise CLIError(str(exc), "--scheduler") from None
     figures: dict[str, str] = {}
-    paper = write_paper_measure(result, args.out)
+    job = None
     if workers is not None and figure_problem is not None:
-        figures = workers.finish(FigureJob(result, figure_problem))
+        job = FigureJob(result, figure_problem)
+        workers.submit(job)  # the workers draw while paper_regret.csv is written
+    paper = write_paper_measure(result, args.out)
+    if workers is not None and job is not None:
+        figures = workers.finish(job)
     summary = result.summary()
     validation = result.validation or {}
     opt = validation.get("optimist")

@@ -135,6 +135,17 @@ def test_workers_draw_everything_and_exit(tmp_path):
     assert pool.pid is None and _gone(first)
 
 
+def test_large_job_and_early_submit(tmp_path):
+    """A job larger than the pipes (3.2 MB) is written in pieces while the answers come."""
+    toy = Toy(tmp_path, warm_s=0.2)  # the workers are still warming when the job is queued
+    pool = FigureWorkers.start(toy, NAMES, workers=2)
+    job = np.arange(400_000)
+    pool.submit(job)  # never blocks
+    paths = pool.finish(job)
+    assert pool.failures == {} and toy.drawn_here == []
+    assert all(Path(paths[n]).read_text() == f"{n}:{job}:" for n in NAMES)
+
+
 @pytest.mark.parametrize("mode", ["raise", "exit"])
 def test_failed_worker_figures_are_drawn_here(tmp_path, mode):
     toy = Toy(tmp_path, {"b": mode})
