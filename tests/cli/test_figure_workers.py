@@ -98,6 +98,14 @@ def single_threaded(monkeypatch):
     monkeypatch.setattr(fw.threading, "active_count", lambda: 1)
 
 
+def test_non_linux_takes_the_serial_path(monkeypatch):
+    monkeypatch.setattr(fw.sys, "platform", "darwin")
+    assert worker_count(5, {"MIS_THEORY_FIGURE_WORKERS": "2"}) == 0
+    monkeypatch.setattr(fw.sys, "platform", "linux")
+    monkeypatch.delattr(fw.os, "fork")
+    assert worker_count(5, {"MIS_THEORY_FIGURE_WORKERS": "2"}) == 0
+
+
 def test_threaded_process_takes_the_serial_path(tmp_path, monkeypatch):
     monkeypatch.setattr(fw.threading, "active_count", lambda: 2)
     monkeypatch.setattr(fw.os, "fork", _no_fork)
