@@ -8,8 +8,9 @@ program (cvxpy/Clarabel) and polished by exact block-coordinate steps. Hypothesi
   weights from a Dirichlet with one entry replaced by 0, 1e-300, 1e-12 or 1e-6 (renormalised),
   means 0, 1, 10 or 1000 standard deviations apart (optionally all shifted by 1e6), and orders
   alpha in (0, 1) (1e-3, uniform, 1 - 1e-9, 1 - 1e-15), alpha = 1 (KL, accepted), (1, 2]
-  (1 + 1e-15, 1 + 1e-9, uniform, 2) and large (5, 50, 1000); a "duplicate" mode makes every
-  component of each mixture the same Gaussian (then the divergence is known exactly);
+  (1 + 1e-15, 1 + 1e-9, uniform, 2), large (5, 50, 1000) and beyond float range for
+  (alpha - 1) D (5e-324, 1e-300, 1e160, 1e300); a "duplicate" mode makes every component of
+  each mixture the same Gaussian (then the divergence is known exactly);
 * invalid inputs: NaN/inf/complex/bool/string means, covariances and weights, wrong shapes,
   non-symmetric and non-positive-definite matrices, weights not summing to 1 or of the wrong
   length, dimension mismatch, non-mixture target/behaviour (str, None, array, list, batch), and
@@ -52,9 +53,12 @@ Invalid inputs must raise ``ValueError``/``TypeError`` whose message names the a
 (``target``, ``behaviour``, ``alpha``, or for the constructors ``mean``, ``cov``,
 ``weights``, ``components``), never a cvxpy/numpy exception and never return NaN.
 
-Sizes: the ``ci`` profile (derandomised, the default) runs 110 valid examples (about 90
-convex solves), 150 invalid ones and the fixed regression tests, in about 35 s of CPU;
-``HYPOTHESIS_PROFILE=thorough`` draws 20x more. Command:
+Sizes: the ``ci`` profile (derandomised, the default) runs 200 valid examples (alpha < 1: 55,
+= 1: 10, (1, 2]: 71, > 2: 64; 49 with D = inf, 44 exact cases, 113 harmonic equalities, 146
+bracket and 41 quadrature comparisons, 7 quadrature refusals at absurd alpha), 150 invalid
+ones, 4 two-dimensional quadratures and the regression tests: about 38 s of CPU in all
+(``COUNTS`` holds the per-invariant counts). ``HYPOTHESIS_PROFILE=thorough`` draws 20x more
+(about 10 min). Command:
 ``python -m pytest tests/fuzz/test_variational_fuzz.py -q -p no:cacheprovider``.
 """
 
@@ -303,7 +307,9 @@ def _check_case(c: Case, *, reference: bool = True) -> M.VariationalBound:
             val = _mp_lemma(Dm, a, np.log(rphi), np.log(rpsi))
         assert val >= v.D - 1e-7 * (1.0 + abs(v.D)) - tol, (val, v.D)
     # 3. upper bound on the true divergence
-    if reference:
+    # renyi_bracket itself warns at alpha = 1e300 with means ~1e6 (bracket._edges overflows;
+    # docs/handoff/issue-10-variational-fuzz.md): it is the reference only up to 1e200
+    if reference and a <= 1e200:
         b = renyi_bracket(tm.components[0] if L == 1 else tm, bm, a, variational=False)
         assert b.lower <= v.D + tol, (b.lower, b.lower_method, v.D)
         _count("bracket lower")
