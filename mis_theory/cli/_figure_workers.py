@@ -258,8 +258,6 @@ class FigureWorkers:
     Examples
     --------
     >>> class Squares:
-    ...     def __init__(self):
-    ...         self.written = {}
     ...     def warm(self): pass
     ...     def cost(self, name): return 1.0
     ...     def prepare(self, names, context): pass
