@@ -669,3 +669,24 @@ def test_per_run_start_state_and_exact_means_given_it():
         )
     # the start states differ between runs and from the per-episode means
     assert res.records["ucb1"][0].extras["s0"][0] != res.records["ucb1"][1].extras["s0"][0]
+
+
+def test_atomic_writes_give_ordinary_file_modes(tmp_path):
+    """Results, checkpoints and figures are group/other-readable like any new file (umask
+    0o022 here: 0o644), not 0o600 as mkstemp's temporary file would leave them."""
+    import stat
+
+    from mis_theory.experiments.checkpoint import atomic_write_text
+
+    old = os.umask(0o022)
+    try:
+        import mis_theory.experiments.checkpoint as ck
+
+        saved, ck._UMASK = ck._UMASK, None
+        try:
+            atomic_write_text(tmp_path / "a.json", "{}")
+        finally:
+            ck._UMASK = saved
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "a.json").stat().st_mode) == 0o644

@@ -147,21 +147,55 @@ def checkpoint_path(out_dir: str | os.PathLike[str], agent: str, run: int) -> Pa
     return checkpoint_dir(out_dir) / f"{_check_agent_name(agent)}-{int(run)}.npz"
 
 
+_UMASK: int | None = None
+
+
+def _file_mode() -> int:
+    """``0o666`` less the process umask: the mode ``open(path, "w")`` would give a new file.
+
+    The umask is read once, from ``/proc/self/status`` where Linux has it (no change to the
+    process state), else by setting and restoring it.
+    """
+    global _UMASK
+    if _UMASK is None:
+        mask = None
+        try:
+            with open("/proc/self/status", encoding="ascii") as fh:
+                for line in fh:
+                    if line.startswith("Umask:"):
+                        mask = int(line.split()[1], 8)
+                        break
+        except (OSError, ValueError):
+            mask = None
+        if mask is None:
+            mask = os.umask(0o022)
+            os.umask(mask)
+        _UMASK = mask
+    return 0o666 & ~_UMASK
+
+
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
     """Write ``data`` to ``path`` atomically (temporary file in the same folder + os.replace).
 
+    The file gets the mode of an ordinary new file (``0o666`` less the umask; the temporary
+    file of :func:`tempfile.mkstemp` alone would leave it readable by its owner only).
+
     Examples
     --------
-    >>> import tempfile, pathlib
+    >>> import tempfile, pathlib, stat
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "figure.png"
     >>> atomic_write_bytes(path, b"PNG bytes")
     >>> path.read_bytes()
     b'PNG bytes'
+    >>> stat.S_IMODE(path.stat().st_mode) == _file_mode()
+    True
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        if hasattr(os, "fchmod"):
+            os.fchmod(fd, _file_mode())
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
