@@ -597,11 +597,16 @@ def _log_power_mean(log_w: NDArray[np.float64], v: NDArray[np.float64], u: float
     it makes the result ``inf``. The direct form ``logsumexp(log_w + u v) / u`` loses
     :math:`\epsilon\max_i|\log w_i|/|u|` (0.27 nats at :math:`|u| = 10^{-15}` with weights
     1/2) and overflows once :math:`u v_i > 1.8\cdot10^{308}` (alpha ~ 1e155; issue 10,
-    ``tests/fuzz/test_variational_fuzz.py``). Here :math:`v` is shifted by :math:`m = \max v`
-    (:math:`\min v` for :math:`u < 0`), so every exponent :math:`x_i = u(v_i - m) \le 0`, and
-    the result is :math:`m + \log S/u`, :math:`S = \sum_i\bar w_i e^{x_i} \in (0, 1]`, with
-    :math:`\log S = \mathrm{log1p}(\sum_i\bar w_i\,\mathrm{expm1}(x_i))` (terms of one sign:
-    no cancellation) when :math:`S \ge e^{-1/2}`. The weights are normalised
+    ``tests/fuzz/test_variational_fuzz.py``). Here :math:`v` is shifted by its weighted mean
+    :math:`m = \sum\bar w_i v_i` (the :math:`u \to 0` limit), :math:`x_i = u(v_i - m)`, and
+    the result is :math:`m + \log S/u`, :math:`S = \sum_i\bar w_i e^{x_i}`, with
+    :math:`\log S = \mathrm{log1p}(\sum_i\bar w_i\,\mathrm{expm1}(x_i))`: its absolute error
+    is :math:`O(\epsilon\sum_i\bar w_i|v_i - m|)`, the rounding of the KL form itself (a shift
+    by :math:`\max v` instead cancels :math:`m + \log S/u` when a tiny-weight :math:`v_i` is
+    huge: 1e-7 nats at alpha = 1 + 1e-15 with :math:`v` up to 3e4). When some
+    :math:`x_i > 50` (:math:`|u|` times the spread of :math:`v` is large) the shift is
+    :math:`\max v` (:math:`\min v` for :math:`u < 0`) and :math:`\log S` a logsumexp of
+    non-positive exponents (an overflow there is a zero term). The weights are normalised
     (:math:`\sum\zeta_l = 1` holds only to rounding, which :math:`1/u` would amplify).
     """
     fin = np.isfinite(v)
@@ -610,13 +615,18 @@ def _log_power_mean(log_w: NDArray[np.float64], v: NDArray[np.float64], u: float
     if not np.any(fin):  # u < 0 and every term is e^{-inf} = 0
         return math.inf
     lwn = log_w - float(special.logsumexp(log_w))
+    wf = np.exp(lwn[fin])
+    m = math.fsum((wf * v[fin]).tolist()) / math.fsum(wf.tolist())
+    with np.errstate(over="ignore"):
+        x = np.where(fin, u * (np.where(fin, v, m) - m), -np.inf)
+    if float(np.max(x)) <= 50.0:
+        s = math.fsum((np.exp(lwn) * np.expm1(x)).tolist())  # expm1(-inf) = -1: a zero term
+        y = math.log1p(s) if s >= -0.5 else float(special.logsumexp(lwn + x))
+        return m + y / u + 0.0
     m = float(np.max(v[fin])) if u > 0.0 else float(np.min(v[fin]))
     with np.errstate(over="ignore"):  # an overflow is -inf here: a zero term
         x = np.where(fin, u * (np.where(fin, v, m) - m), -np.inf)
-    y = float(special.logsumexp(lwn + x))  # log S, in [log w_m, 0]
-    if y >= -0.5:
-        y = math.log1p(math.fsum((np.exp(lwn) * np.expm1(x)).tolist()))
-    return m + y / u + 0.0
+    return m + float(special.logsumexp(lwn + x)) / u + 0.0
 
 
 def _bound_value(

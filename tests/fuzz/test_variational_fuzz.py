@@ -383,6 +383,22 @@ def test_regression_near_one_continuous_in_alpha() -> None:
             assert abs(M.mixture_harmonic_bound(tm, bm, a) - mh1) <= 2e-9 + 1e-12
 
 
+def test_regression_near_one_wide_spread() -> None:
+    """Defect found by the thorough profile after the first near-one fix: the Lemma value was
+    shifted by max v, and m + log S / u cancelled when a tiny-weight term had v ~ 3e4
+    (D_lk up to 3e9): 1.1e-7 nats above the value at the returned point at alpha = 1 + 1e-15.
+    Now shifted by the weighted mean (error of the KL form)."""
+    tm = GaussianMixture([0.7038653123372861, 0.2961346876627139],
+                         [Gaussian(867.5874686229421, 0.001586950573307146),
+                          Gaussian(187.6559551994383, 73.95142697446359)])
+    bm = GaussianMixture(
+        [0.1557791319224462, 0.49222913370444876, 0.35199173437310505],
+        [Gaussian(369.5986571835286, 168.45333757053024),
+         Gaussian(-74.37227012890371, 0.005552460789619104),
+         Gaussian(-54.21819377582763, 0.00014581718650094044)])
+    _check_case(Case(tm, bm, 1.0 + 1e-15, 1.0, False))
+
+
 @pytest.mark.parametrize("alpha", [5e-324, 1e-310, 1e160, 1e300])
 def test_regression_extreme_alpha(alpha: float) -> None:
     """Defect found by this fuzzer: for alpha >= ~1e155 the solver scaling (alpha - 1) D_lk
