@@ -13,6 +13,7 @@ import os
 import sys
 from collections.abc import Sequence
 
+from mis_theory.cli import _fast_start
 from mis_theory.cli.common import CLIError
 
 __all__ = ["main", "build_parser", "SUBCOMMANDS"]
@@ -93,6 +94,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
         return 2
+    if argv is None and args.command in _fast_start.AGENT_COMMANDS:
+        _fast_start.preload_cython_blas()  # the console entry point only (issue 12)
     try:
         return int(args.func(args))
     except BrokenPipeError:  # output piped into `head` and closed: not an error
