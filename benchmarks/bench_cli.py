@@ -1,6 +1,6 @@
 """Command-line latency: import, ``--help`` and one end-to-end ``mis-theory lqg`` run.
 
-    python benchmarks/bench_cli.py [--repeat 5] [--serial-figures] [--json]
+    python benchmarks/bench_cli.py [--repeat 5] [--serial-figures] [--no-reference] [--json]
 
 Each command runs as a fresh process, ``--repeat`` times after one warm-up (so the OS file
 cache, numba's on-disk compile cache and the on-disk arm-means cache are warm, as for a user's
@@ -19,6 +19,13 @@ import matplotlib while the run computes (:mod:`mis_theory.cli._figure_workers`)
 about half of the drawing is left after the run; ``--serial-figures`` adds the same command
 with ``MIS_THEORY_FIGURE_WORKERS=0`` (every figure drawn in the main process after the run)
 for comparison.
+
+The second reference is issue 12's check: an independent fused numba kernel of the same
+OPTIMIST run (``benchmarks/reference_fused_optimist.py``: the whole index of every arm at every
+step, its own divergence, schedule and episode), timed in a fresh process (numba import, JIT,
+run) and alone (a second, compiled call); it must play the same arms as the command line
+(checked through the final regret), and the command line, figures included, must not be slower
+than the kernel alone.
 """
 
 from __future__ import annotations
@@ -63,9 +70,7 @@ def _time(
             extra = ["--out", tempfile.mkdtemp(prefix="bench-cli-")]
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
-        subprocess.run(
-            cmd + extra, check=True, stdout=subprocess.DEVNULL, cwd=ROOT, env=env or ENV
-        )
+        subprocess.run(cmd + extra, check=True, stdout=subprocess.DEVNULL, cwd=ROOT, env=env or ENV)
         wall = time.perf_counter() - t0
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -97,6 +102,25 @@ print(best)
     return float(out.stdout.strip().splitlines()[-1])
 
 
+def _reference_kernel() -> dict[str, float]:
+    """One run of the independent fused kernel, checked against one command-line run."""
+    out_dir = tempfile.mkdtemp(prefix="bench-cli-ref-")
+    subprocess.run(
+        _cli(*LQG_ARGS, "--no-figures", "--out", out_dir),
+        check=True,
+        stdout=subprocess.DEVNULL,
+        cwd=ROOT,
+        env=ENV,
+    )
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "reference_fused_optimist.py"), "--json",
+         "--compare-with", out_dir],
+        check=True, capture_output=True, text=True, cwd=ROOT, env=ENV,
+    )  # fmt: skip
+    result: dict[str, float] = json.loads(proc.stdout.strip().splitlines()[-1])
+    return result
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
@@ -104,6 +128,11 @@ def main(argv: list[str] | None = None) -> int:
         "--serial-figures",
         action="store_true",
         help="also time the LQG run with MIS_THEORY_FIGURE_WORKERS=0 (figures after the run)",
+    )
+    ap.add_argument(
+        "--no-reference",
+        action="store_true",
+        help="skip the independent fused numba kernel (benchmarks/reference_fused_optimist.py)",
     )
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
@@ -127,6 +156,7 @@ def main(argv: list[str] | None = None) -> int:
             1.5,
         )
     reference = _in_process_run(args.repeat)
+    kernel = None if args.no_reference else _reference_kernel()
     if args.json:
         print(
             json.dumps(
@@ -134,6 +164,7 @@ def main(argv: list[str] | None = None) -> int:
                     "machine": env_note,
                     "rows": {k: {**v, "target_s": t} for k, (v, t) in rows.items()},
                     "in_process_run_s": reference,
+                    "reference_kernel": kernel,
                 },
                 indent=2,
             )
@@ -153,6 +184,14 @@ def main(argv: list[str] | None = None) -> int:
         f"same OPTIMIST run inside a warm process: {reference:.3f} s; command-line overhead "
         f"{e2e - reference:.3f} s"
     )
+    if kernel is not None:
+        print(
+            "independent fused numba kernel of the same run (reference_fused_optimist.py): "
+            f"{kernel['fresh_process_s (imports + compile + run)']:.3f} s in a fresh process "
+            f"(imports + JIT + run), {kernel['kernel_alone_s']:.3f} s the kernel alone; "
+            f"same arms as the command line: {kernel['same_regret']}; command line / kernel "
+            f"alone = {e2e / kernel['kernel_alone_s']:.2f}"
+        )
     return 0
 
 
