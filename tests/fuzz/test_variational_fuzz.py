@@ -313,15 +313,21 @@ def _check_case(c: Case, *, reference: bool = True) -> M.VariationalBound:
         b = renyi_bracket(tm.components[0] if L == 1 else tm, bm, a, variational=False)
         assert b.lower <= v.D + tol, (b.lower, b.lower_method, v.D)
         _count("bracket lower")
-        if L == 1 and d == 1:
+        # the quadrature is a reference where it is accurate: below alpha = 1e-6 its log-integral
+        # has an absolute floor ~1e-9 that its ``error`` does not show, and a result flagged
+        # converged=False (D = inf, error NaN seen at D ~ 1.8e5 nats) is no reference; both
+        # are quadrature defects reported in docs/handoff/issue-10-variational-fuzz.md
+        if L == 1 and d == 1 and a >= 1e-6:
             try:
                 q = M.renyi_quadrature(tm.components[0], bm, a)
             except ValueError as exc:  # its documented refusal (alpha = 1e160: rounding)
                 assert "renyi_quadrature" in str(exc), exc
                 _count("quadrature refused")
                 return v
-            if math.isinf(q.D):
-                raise AssertionError(f"finite bound {v.D} but quadrature says inf")
+            if not q.converged:
+                _count("quadrature not converged")
+                return v
+            assert math.isfinite(q.D), (v.D, q)
             assert v.D >= q.D - q.error - tol, (v.D, q)
             _count("quadrature")
     return v
@@ -451,6 +457,34 @@ def test_regression_subnormal_alpha_feasible_phi() -> None:
         Gaussian([0.0, 0.0], [[35.5458327571973, 22.093249814257273],
                               [22.093249814257273, 13.732579394689198]])])
     _check_case(Case(tm2, bm2, 5e-324, 1e5, False))
+
+
+_FAR_P = Gaussian(-248.22309171110945, 3.5305856304085927)
+_FAR_Q = [Gaussian(-57.8032273725901, 0.011644223751767876),
+          Gaussian(1547.5997776976105, 2.6701957668594583),
+          Gaussian(-4621.938692034305, 54.99075661406077)]
+
+
+@pytest.mark.xfail(strict=True, reason="renyi_quadrature defect found by this fuzzer (not fixed: "
+                   "docs/handoff/issue-10-variational-fuzz.md)")
+def test_known_quadrature_defect_inf_for_finite_divergence() -> None:
+    """alpha = 5, d = 1: D_5(P||Q_3) < inf (so the mixture divergence is finite, ~1.8e5 nats,
+    and the variational bound is 183352.13) but renyi_quadrature returns D = inf, error NaN."""
+    mix = GaussianMixture([0.036415790347966916, 0.5371627693326871, 0.426421440319346], _FAR_Q)
+    assert M.mixture_renyi_finite(_FAR_P, mix, 5.0)
+    q = M.renyi_quadrature(_FAR_P, mix, 5.0)
+    assert math.isfinite(q.D) and not math.isnan(q.error)
+
+
+@pytest.mark.xfail(strict=True, reason="renyi_quadrature defect found by this fuzzer (not fixed: "
+                   "docs/handoff/issue-10-variational-fuzz.md)")
+def test_known_quadrature_defect_error_floor_small_alpha() -> None:
+    """alpha = 1e-12: the quadrature (9.9e-10 .. 6.3e-9) exceeds the harmonic *upper* bound
+    (5.3e-9) by 1e-9 while claiming error 3.5e-13: its log-integral misses ~1e-9 of Phi."""
+    mix = GaussianMixture([0.9996083146075878, 0.0003916853924121879], _FAR_Q[:2])
+    q = M.renyi_quadrature(_FAR_P, mix, 1e-12)
+    h = M.harmonic_mean_bound(_FAR_P, mix, 1e-12).D
+    assert q.D - q.error <= h
 
 
 def test_infinite_family_but_finite_divergence_d2() -> None:
