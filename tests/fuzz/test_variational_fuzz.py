@@ -468,12 +468,26 @@ _FAR_Q = [Gaussian(-57.8032273725901, 0.011644223751767876),
 @pytest.mark.xfail(strict=True, reason="renyi_quadrature defect found by this fuzzer (not fixed: "
                    "docs/handoff/issue-10-variational-fuzz.md)")
 def test_known_quadrature_defect_inf_for_finite_divergence() -> None:
-    """alpha = 5, d = 1: D_5(P||Q_3) < inf (so the mixture divergence is finite, ~1.8e5 nats,
-    and the variational bound is 183352.13) but renyi_quadrature returns D = inf, error NaN."""
-    mix = GaussianMixture([0.036415790347966916, 0.5371627693326871, 0.426421440319346], _FAR_Q)
+    """alpha = 5, d = 1: D_5(P||Q_3) < inf, so the mixture divergence is finite: 183276.99
+    nats by a 1e6-point trapezoid rule of log f on [-50, 70] (the integrand's maximum is at
+    x = 9.59; the variational bound is 183352.13), but renyi_quadrature returns D = inf with
+    error NaN (its maximiser stops at a wrong point; the P-coordinate run alone gives
+    181427, 1850 nats low, with error 1e-9)."""
+    from scipy.special import logsumexp
+
+    w = [0.036415790347966916, 0.5371627693326871, 0.426421440319346]
+    mix = GaussianMixture(w, _FAR_Q)
     assert M.mixture_renyi_finite(_FAR_P, mix, 5.0)
+    x = np.linspace(-50.0, 70.0, 1_000_001)
+    vp, mu_p = float(_FAR_P.variances[0]), float(_FAR_P.mean[0])
+    lp = -0.5 * (x - mu_p) ** 2 / vp - 0.5 * math.log(2 * math.pi * vp)
+    lq = logsumexp([math.log(wk) - 0.5 * (x - c.mean[0]) ** 2 / c.variances[0]
+                    - 0.5 * math.log(2 * math.pi * c.variances[0]) for wk, c in zip(w, _FAR_Q, strict=True)],
+                   axis=0)
+    D_ref = float(logsumexp(5.0 * lp - 4.0 * lq) + math.log(x[1] - x[0])) / 4.0
+    assert D_ref <= _solve(_FAR_P, mix, 5.0).D
     q = M.renyi_quadrature(_FAR_P, mix, 5.0)
-    assert math.isfinite(q.D) and not math.isnan(q.error)
+    assert math.isfinite(q.D) and abs(q.D - D_ref) <= q.error + 1e-6 * D_ref
 
 
 @pytest.mark.xfail(strict=True, reason="renyi_quadrature defect found by this fuzzer (not fixed: "
