@@ -28,10 +28,12 @@ Invariants for valid inputs, each against an independent computation (what it wo
    the value of a feasible point (then it is no certified bound), e.g. the cancellation
    defect fixed here.
 3. ``D`` upper-bounds the true divergence: ``D >= renyi_quadrature(...).D - error`` for a
-   Gaussian target in d = 1 (d = 2 in :func:`test_upper_bounds_quadrature_2d`), and
-   ``D >= renyi_bracket(..., variational=False).lower`` (a certified lower bound that does not
-   use this function) for every case; tolerance ``max(1e-12, 16 d eps kappa) (1 + D)``
-   (closed-form rounding at condition number kappa, as in :mod:`mis_theory.bracket`).
+   Gaussian target in d = 1 (alpha >= 1e-6, converged results: the two quadrature defects
+   this fuzzer found are pinned by strict-xfail tests below; d = 2 in
+   :func:`test_upper_bounds_quadrature_2d`), and ``D >= renyi_bracket(...,
+   variational=False).lower`` (a certified lower bound that does not use this function) up
+   to alpha = 1e200; tolerance ``max(1e-12, 16 d eps kappa) (1 + D)`` (closed-form rounding
+   at condition number kappa, as in :mod:`mis_theory.bracket`).
 4. Exactness: with one behaviour component and one target component, or with every component
    a copy of the same Gaussian (any weights), ``D`` equals the mpmath closed form
    :math:`D_\\alpha(P\\|Q)` (rel. 1e-9 + closed-form rounding): detects a bound that drops
@@ -56,9 +58,9 @@ Invalid inputs must raise ``ValueError``/``TypeError`` whose message names the a
 Sizes: the ``ci`` profile (derandomised, the default) runs 200 valid examples (alpha < 1: 55,
 = 1: 10, (1, 2]: 71, > 2: 64; 49 with D = inf, 44 exact cases, 113 harmonic equalities, 146
 bracket and 41 quadrature comparisons, 7 quadrature refusals at absurd alpha), 150 invalid
-ones, 4 two-dimensional quadratures and the regression tests: about 38 s of CPU in all
-(``COUNTS`` holds the per-invariant counts). ``HYPOTHESIS_PROFILE=thorough`` draws 20x more
-(about 10 min). Command:
+ones, 4 two-dimensional quadratures, the regression tests and 2 strict xfails: about 35-40 s
+of CPU in all (``COUNTS`` holds the per-invariant counts). ``HYPOTHESIS_PROFILE=thorough``
+draws 20x more (about 7.5 min). Command:
 ``python -m pytest tests/fuzz/test_variational_fuzz.py -q -p no:cacheprovider``.
 """
 
