@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from mis_theory.cli import _fast_start
 from mis_theory.cli.common import CLIError
 
-__all__ = ["main", "build_parser", "SUBCOMMANDS"]
+__all__ = ["main", "console", "build_parser", "SUBCOMMANDS"]
 
 # Order is the order shown in ``mis-theory --help``.
 SUBCOMMANDS: tuple[str, ...] = (
@@ -142,3 +142,39 @@ def _limit_message(exc: BaseException) -> str:
         name = f" {exc.filename!r}" if exc.filename else ""
         return f"cannot access{name}: {exc.strerror or exc}"
     return str(exc)
+
+
+def console() -> None:
+    """The ``mis-theory`` executable: :func:`main` on ``sys.argv``, then a fast exit.
+
+    After the command, the exit handlers run (``atexit``: loky, logging, tempfile finalizers)
+    and standard output and error are flushed; then the process ends with :func:`os._exit`
+    instead of tearing down every module. With numba and llvmlite loaded that teardown
+    (freeing the JIT, the typing registries and the module graph) took 0.4-0.5 s of a 2 s
+    ``mis-theory lqg`` run (issue 12); mypy's command line ends the same way. Nothing is lost:
+    every output file is written atomically and closed before the command returns.
+    ``main`` itself never exits the process, so calling it from Python is unaffected.
+
+    Examples
+    --------
+    >>> import subprocess, sys
+    >>> out = subprocess.run([sys.executable, "-c", "from mis_theory.cli import console; "
+    ...                       "import sys; sys.argv = ['mis-theory', '--version']; console()"],
+    ...                      capture_output=True, text=True)
+    >>> out.returncode, out.stdout.startswith("mis-theory ")
+    (0, True)
+    """
+    import atexit
+
+    status = 1
+    try:
+        status = main()
+    except SystemExit as exc:  # --version from argparse, or a sub-command's sys.exit
+        status = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(status)

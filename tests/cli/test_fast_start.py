@@ -96,3 +96,27 @@ def test_in_process_main_with_argv_does_not_preload(tmp_path):
         """
     )
     assert proc.returncode == 0, proc.stderr
+
+
+def test_console_exit_status_and_flushed_output(tmp_path):
+    """console(): main's status as the exit code, stdout flushed into a pipe before the fast
+    exit, and a usage error still exits 2 with its message."""
+    ok = _run(
+        """
+        import sys
+        from mis_theory.cli import console
+        sys.argv = ["mis-theory", "bound", "tau", "--t", "5000", "--kappa", "3", "--json"]
+        console()
+        """
+    )
+    assert ok.returncode == 0, ok.stderr
+    assert ok.stdout.strip() == '{"bound": "tau", "params": {"t": 5000, "kappa": 3}, "value": 18}'
+    bad = _run(
+        """
+        import sys
+        from mis_theory.cli import console
+        sys.argv = ["mis-theory", "bound", "tau", "--t", "0", "--kappa", "3"]
+        console()
+        """
+    )
+    assert bad.returncode == 2 and "--t" in bad.stderr
