@@ -29,6 +29,11 @@ Where it applies. Only on Linux, with :func:`os.fork`, in a process with a singl
 Elsewhere, or with the environment variable ``MIS_THEORY_FIGURE_WORKERS=0``, every figure is
 drawn in the main process after the experiment, as before. ``MIS_THEORY_FIGURE_WORKERS=N``
 asks for ``N`` workers (default: 2, or fewer with fewer cores or figures).
+
+Placement. Each worker is pinned to one CPU (:func:`_placement`): the first, which imports
+matplotlib while the main process starts numba, to a CPU other than the main process's (the
+scheduler was seen to leave a forked child on its parent's CPU while the other one idled);
+the second to the main process's CPU, which is free once the results are sent.
 """
 
 from __future__ import annotations
@@ -248,6 +253,48 @@ class _Worker:
         return self.results is not None or self.eof
 
 
+def _current_cpu() -> int | None:
+    """The CPU this process runs on now (field 39 of ``/proc/self/stat``), or ``None``."""
+    try:
+        with open("/proc/self/stat", encoding="ascii") as fh:
+            fields = fh.read().rsplit(")", 1)[1].split()
+        return int(fields[36])
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def _placement(n_workers: int) -> list[set[int]] | None:
+    """One CPU per worker: first the CPUs other than the main process's, then its own.
+
+    The scheduler starts a forked child on its parent's CPU, and on the project's virtual
+    machines it was seen to leave it there: the first worker's matplotlib import then ran at
+    half speed beside the main process's numba start-up (measured: 1.8 s instead of 0.5 s,
+    while the other CPU idled). The first worker (the import, the larger share) goes to
+    another CPU; a second worker, idle while the run computes, shares the main process's CPU,
+    which is free once the results are sent. ``None`` (no pinning) with fewer than 2 usable
+    CPUs or where affinity is not available.
+    """
+    if not hasattr(os, "sched_getaffinity") or not hasattr(os, "sched_setaffinity"):
+        return None
+    try:
+        allowed = sorted(os.sched_getaffinity(0))
+    except OSError:
+        return None
+    here = _current_cpu()
+    if len(allowed) < 2 or here not in allowed:
+        return None
+    order = [c for c in allowed if c != here] + [here]
+    return [{order[i % len(order)]} for i in range(n_workers)]
+
+
+def _pin(cpus: list[set[int]] | None, index: int) -> None:
+    """Restrict this worker to its CPU of :func:`_placement` (nothing on any failure)."""
+    if cpus is None or index >= len(cpus):
+        return
+    with contextlib.suppress(OSError, AttributeError):
+        os.sched_setaffinity(0, cpus[index])
+
+
 class FigureWorkers:
     """Figures drawn by forked workers while the main process computes (see the module).
 
@@ -280,6 +327,7 @@ class FigureWorkers:
         """Figures the main process drew itself, with the reason (for tests and diagnostics)."""
         self._finished = False
         self._reason: str | None = None  # set by submit(): why a missing answer is missing
+        self._cpus: list[set[int]] | None = None  # the workers' CPUs (_placement)
 
     @classmethod
     def start(
@@ -303,6 +351,7 @@ class FigureWorkers:
             return pool
         groups = partition(pool.names, [figures.cost(x) for x in pool.names], n)
         pool.workers = [_Worker(g) for g in groups if g]
+        pool._cpus = _placement(len(pool.workers))
         try:
             pid = os.fork()
         except OSError:
@@ -480,6 +529,7 @@ class FigureWorkers:
         children: list[int] = []
         try:
             signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the main process's
+            _pin(self._cpus, 0)
             mine = self.workers[0]
             for w in self.workers:  # the main process's ends
                 os.close(w.job_w)
@@ -492,9 +542,10 @@ class FigureWorkers:
                 warm_error = traceback.format_exc()
             # siblings: forked with SIGTERM blocked, so that the handler always knows them
             signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM})
-            for w in self.workers[1:]:
+            for i, w in enumerate(self.workers[1:], start=1):
                 pid = os.fork()
                 if pid == 0:
+                    _pin(self._cpus, i)
                     signal.signal(signal.SIGTERM, signal.SIG_DFL)
                     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGTERM})
                     for other in self.workers:  # the other workers' ends

@@ -350,3 +350,28 @@ def test_cli_interrupted_experiment_leaves_no_worker(tmp_path, monkeypatch, spy)
     assert len(siblings) == 1 and pool.pid is None
     assert all(_wait_gone(pid) for pid in siblings)
     assert not list((tmp_path / "x").glob("*.png")) if (tmp_path / "x").exists() else True
+
+
+def test_placement_puts_the_first_worker_off_the_main_cpu(monkeypatch):
+    """One CPU per worker, the main process's own CPU last; none with one CPU."""
+    from mis_theory.cli import _figure_workers as fw
+
+    monkeypatch.setattr(fw.os, "sched_getaffinity", lambda pid: {0, 1, 2}, raising=False)
+    monkeypatch.setattr(fw, "_current_cpu", lambda: 1)
+    assert fw._placement(2) == [{0}, {2}]
+    assert fw._placement(4) == [{0}, {2}, {1}, {0}]
+    monkeypatch.setattr(fw.os, "sched_getaffinity", lambda pid: {1}, raising=False)
+    assert fw._placement(2) is None
+    monkeypatch.setattr(fw, "_current_cpu", lambda: None)
+    monkeypatch.setattr(fw.os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    assert fw._placement(2) is None
+
+
+def test_current_cpu_is_an_allowed_cpu():
+    import os
+
+    from mis_theory.cli import _figure_workers as fw
+
+    cpu = fw._current_cpu()
+    if hasattr(os, "sched_getaffinity") and os.path.exists("/proc/self/stat"):
+        assert cpu in os.sched_getaffinity(0)
