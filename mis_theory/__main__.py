@@ -1,8 +1,6 @@
-"""``python -m mis_theory``."""
+"""``python -m mis_theory`` (the same as the ``mis-theory`` executable)."""
 
-import sys
-
-from mis_theory.cli import main
+from mis_theory.cli import console
 
 if __name__ == "__main__":  # not on import (pytest --doctest-modules imports it)
-    sys.exit(main())
+    console()
