@@ -280,16 +280,24 @@ def _check_case(c: Case, *, reference: bool = True) -> M.VariationalBound:
     assert np.all(phi >= 0) and np.all(psi >= 0)
     np.testing.assert_allclose(phi.sum(axis=1), zeta, rtol=1e-9, atol=1e-300)
     np.testing.assert_allclose(psi.sum(axis=0), beta, rtol=1e-9, atol=1e-300)
+    # The bound is built on mis_theory.renyi's closed forms; their own error (measured here
+    # against mpmath) is inherited, and is renyi.py's to own: at alpha <= 1e-10 it has a floor
+    # of ~1e-8 nats (test_known_renyi_defect_small_alpha_floor). Invariants 2 and 4 allow it
+    # (they test the Lemma machinery); invariant 3 (upper bound on the truth) does not.
+    Dlib = np.array([[renyi_divergence(pl, qk, a) for qk in bm.components]
+                     for pl in tm.components])
+    both = np.isfinite(Dlib) & np.isfinite(Dm)
+    inherited = float(np.max(np.abs(Dlib[both] - Dm[both]))) if np.any(both) else 0.0
+    if inherited > tol:
+        _count("closed form beyond its allowance")
     at_point = _mp_lemma(Dm, a, v.log_phi, v.log_psi)
-    assert abs(at_point - v.D) <= 1e-10 * (1.0 + abs(v.D)) + tol, (at_point, v.D)
+    assert abs(at_point - v.D) <= 1e-10 * (1.0 + abs(v.D)) + tol + inherited, (at_point, v.D)
     # 4. exact cases
     if (L == 1 and K == 1) or c.duplicate:
         exact = Dm[0, 0]
         _count("exact")
-        assert abs(v.D - exact) <= 1e-9 * (1.0 + exact) + tol, (v.D, exact)
+        assert abs(v.D - exact) <= 1e-9 * (1.0 + exact) + tol + inherited, (v.D, exact)
     # 5. documented order against the harmonic-mean bounds (library closed forms)
-    Dlib = np.array([[renyi_divergence(pl, qk, a) for qk in bm.components]
-                     for pl in tm.components])
     if L == 1:
         h = float(M.log_harmonic_mean_bound(Dlib[0], beta))
         _count("harmonic equality")
@@ -501,6 +509,23 @@ def test_known_quadrature_defect_error_floor_small_alpha() -> None:
     q = M.renyi_quadrature(_FAR_P, mix, 1e-12)
     h = M.harmonic_mean_bound(_FAR_P, mix, 1e-12).D
     assert q.D - q.error <= h
+
+
+@pytest.mark.xfail(strict=True, reason="mis_theory.renyi defect found by this fuzzer (not "
+                   "fixed, not in mixture.py: docs/handoff/issue-10-variational-fuzz.md)")
+def test_known_renyi_defect_small_alpha_floor() -> None:
+    """renyi_divergence has an absolute floor of ~1.1e-8 nats as alpha -> 0 for this pair
+    (condition numbers 1e5; mpmath: 2.7e-12 at alpha = 1e-20, 0.0268582602 at 1e-10), beyond
+    its stated allowance max(1e-12, 8 d eps kappa) relative (bracket._closed_form_rtol)."""
+    p = Gaussian([0.0, 0.0], [[3.5039129392879813, -0.1158108506749281],
+                              [-0.1158108506749281, 0.0038628801056714724]])
+    q = Gaussian([0.0, 0.0], [[3424.2414433015524, 8032.527089838445],
+                              [8032.527089838445, 18844.012949956494]])
+    kappa = max(_cond(p), _cond(q))
+    for a in (1e-20, 1e-10):
+        exact, _ = _mp_renyi(p.mean, _full(p), q.mean, _full(q), a)
+        got = renyi_divergence(p, q, a)
+        assert abs(got - exact) <= max(1e-12, 16 * EPS * kappa) * (1.0 + exact), (a, got, exact)
 
 
 def test_infinite_family_but_finite_divergence_d2() -> None:
