@@ -26,7 +26,8 @@ Invariants for valid inputs, each against an independent computation (what it wo
    re-evaluated with 40-digit mpmath and *mpmath* closed-form component divergences
    (:func:`_mp_renyi`, not :mod:`mis_theory.renyi`): detects a reported number that is not
    the value of a feasible point (then it is no certified bound), e.g. the cancellation
-   defect fixed here.
+   defect fixed here. (2 and 4 allow the closed-form error inherited from mis_theory.renyi,
+   measured against mpmath per case; 3 does not.)
 3. ``D`` upper-bounds the true divergence: ``D >= renyi_quadrature(...).D - error`` for a
    Gaussian target in d = 1 (alpha >= 1e-6, converged results: the two quadrature defects
    this fuzzer found are pinned by strict-xfail tests below; d = 2 in
@@ -58,7 +59,7 @@ Invalid inputs must raise ``ValueError``/``TypeError`` whose message names the a
 Sizes: the ``ci`` profile (derandomised, the default) runs 200 valid examples (alpha < 1: 55,
 = 1: 10, (1, 2]: 71, > 2: 64; 49 with D = inf, 44 exact cases, 113 harmonic equalities, 146
 bracket and 41 quadrature comparisons, 7 quadrature refusals at absurd alpha), 150 invalid
-ones, 4 two-dimensional quadratures, the regression tests and 2 strict xfails: about 35-40 s
+ones, 4 two-dimensional quadratures, the regression tests and 3 strict xfails: about 35-40 s
 of CPU in all (``COUNTS`` holds the per-invariant counts). ``HYPOTHESIS_PROFILE=thorough``
 draws 20x more (about 7.5 min). Command:
 ``python -m pytest tests/fuzz/test_variational_fuzz.py -q -p no:cacheprovider``.
