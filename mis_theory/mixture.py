@@ -1147,6 +1147,26 @@ def _box_and_points(
     )
     c = float(max(vals[j], -res.fun))
     xstar = res.x if -res.fun >= vals[j] else cand[j]
+    # Nelder-Mead from the best candidate can stop far below the maximum (alpha = 5, far
+    # means: 8100 nats low, and the e^700 clip then lost 1850 nats; issue 10): gradient
+    # ascent from every candidate as well, keep the best point.
+    lf = _LogF(p, q, a)
+
+    def neg_vg(x: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
+        v, g = lf.value_grad(x)
+        return -v, -g
+
+    for x0 in cand:
+        with np.errstate(over="ignore", invalid="ignore"):
+            rb = optimize.minimize(
+                neg_vg,
+                x0,
+                jac=True,
+                method="BFGS",
+                options={"gtol": 1e-9, "maxiter": 300},
+            )
+        if np.all(np.isfinite(rb.x)) and math.isfinite(rb.fun) and -rb.fun > c:
+            c, xstar = float(-rb.fun), rb.x
     log_tail = -math.inf
     if a > 1.0 and envs:
         lo = np.full(d, -np.inf)
@@ -1181,7 +1201,9 @@ def _box_and_points(
         ss = [s[i] for s in scales]
         cand_i = []
         for ci, si in zip(cs, ss + [min(ss)], strict=True):
-            cand_i.extend([ci + k * si for k in (-6.0, -2.0, 0.0, 2.0, 6.0)])
+            # +-10 sd as well: a cell from 6 sd to the next far centre hid the 1e-9 tail
+            # of a narrow component from QUADPACK and the cubature alike (issue 10)
+            cand_i.extend([ci + k * si for k in (-10.0, -6.0, -2.0, 0.0, 2.0, 6.0, 10.0)])
         arr = np.unique(np.array(cand_i))
         arr = arr[(arr > lo[i]) & (arr < hi[i])]
         if arr.size:
@@ -1437,8 +1459,21 @@ def renyi_quadrature(
                 runs.append(_quad_log_integral(*_rotate(pw, qw, 0.6), a, 1e-9, kappa + k_lap))
             else:  # P-whitened instead of integrand-whitened coordinates
                 runs.append(_quad_log_integral(p, q, a, kappa=kappa))
+        # The divergence is finite here (decided analytically above): a run that came back
+        # non-finite failed, and the other alone is uncertified (error inf, converged False);
+        # never D = inf or a NaN error for a finite divergence (issue 10).
+        good = [r for r in runs if math.isfinite(r[0])]
+        if not good:
+            raise ValueError(
+                f"renyi_quadrature: both integrations failed (alpha = {a:g}, d = {d}) although "
+                "the divergence is finite; use renyi_monte_carlo or the bounds"
+            )
+        if len(good) < len(runs):
+            runs = [(good[0][0], math.inf), good[0]]
         (v1, e1), (v2, e2) = runs
         err = float(max(e1, abs(v1 - v2)))
+        if not err >= 0.0:  # NaN
+            err = math.inf
         mapped = [(p, q)] if near else [(p, q), (pw, qw)]
         param_err = _mapping_rounding(p0, q0, mapped, a)
         method = "quad" if d == 1 else "cubature"
@@ -1493,8 +1528,14 @@ def renyi_quadrature(
         l1 = _gh_partitioned(p, q, a, envs, 40)
         l2 = _gh_partitioned(p, q, a, envs, 56)
         l3 = _gh_partitioned(p, q, a, envs, 56, scale=1.5)
+    if not math.isfinite(l2):  # finite divergence (decided above): never D = inf (issue 10)
+        raise ValueError(
+            f"renyi_quadrature: the Gauss-Hermite integration failed (alpha = {a:g}, d = 3) "
+            "although the divergence is finite; use renyi_monte_carlo or the bounds"
+        )
     D = l2 / (a - 1.0)
-    rel = max(abs(math.expm1(l2 - l1)), abs(math.expm1(l2 - l3)))
+    gaps = [l2 - l1, l2 - l3]
+    rel = max(abs(math.expm1(min(g, 700.0))) if g == g else math.inf for g in gaps)
     err = rel / abs(a - 1.0)
     return QuadratureResult(
         D=max(D, 0.0),
@@ -1622,14 +1663,30 @@ def _quad_log_integral(
     delta = _rounding_allowance(f, _around(centre, sd), f"alpha = {a:g}", kappa)
     lo, hi, pts, c, log_tail = _box_and_points(p, q, a, f)
 
+    # The e^700 cap keeps an underestimated maximum c from overflowing, but a capped value is
+    # wrong: the largest exponent seen is recorded, c is raised to it and the integral redone;
+    # still capped after that, the result is uncertified (error inf; issue 10).
+    top = [-math.inf]
+
     def scaled(x: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.exp(np.minimum(f.log_f(x) - c, 700.0))
+        e = f.log_f(x) - c
+        top[0] = max(top[0], float(np.max(e, initial=-math.inf)))
+        return np.exp(np.minimum(e, 700.0))
 
     def scaled_scalar(x: float) -> float:
         lp, lq = f.scalar_logs(x)
-        return math.exp(min(a * lp + (1.0 - a) * lq - c, 700.0))
+        e = a * lp + (1.0 - a) * lq - c
+        top[0] = max(top[0], e)
+        return math.exp(min(e, 700.0))
 
-    val, err = _integrate_box(scaled, lo, hi, pts, scaled_scalar if d == 1 else None, rtol)
+    for _ in range(3):
+        top[0] = -math.inf
+        val, err = _integrate_box(scaled, lo, hi, pts, scaled_scalar if d == 1 else None, rtol)
+        if not top[0] > 700.0:
+            break
+        c += top[0]
+    if not (math.isfinite(val) and math.isfinite(err)) or top[0] > 700.0:
+        return (c + math.log(val) if val > 0 and math.isfinite(val) else math.nan), math.inf
     if not val > 0:
         raise ValueError(
             "renyi_quadrature: the integrand vanished on the whole integration box "
