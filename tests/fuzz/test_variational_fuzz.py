@@ -284,7 +284,8 @@ def _check_case(c: Case, *, reference: bool = True) -> M.VariationalBound:
     # The bound is built on mis_theory.renyi's closed forms; their own error (measured here
     # against mpmath) is inherited, and is renyi.py's to own: at alpha <= 1e-10 it has a floor
     # of ~1e-8 nats (test_known_renyi_defect_small_alpha_floor). Invariants 2 and 4 allow it
-    # (they test the Lemma machinery); invariant 3 (upper bound on the truth) does not.
+    # (they test the Lemma machinery), so does the random-point check of 5; invariant 3 (upper
+    # bound on the truth) does not.
     Dlib = np.array([[renyi_divergence(pl, qk, a) for qk in bm.components]
                      for pl in tm.components])
     both = np.isfinite(Dlib) & np.isfinite(Dm)
@@ -316,7 +317,7 @@ def _check_case(c: Case, *, reference: bool = True) -> M.VariationalBound:
         rpsi = rng.dirichlet(np.ones(L), size=K).T * beta[None, :]
         with np.errstate(divide="ignore"):
             val = _mp_lemma(Dm, a, np.log(rphi), np.log(rpsi))
-        assert val >= v.D - 1e-7 * (1.0 + abs(v.D)) - tol, (val, v.D)
+        assert val >= v.D - 1e-7 * (1.0 + abs(v.D)) - tol - inherited, (val, v.D)
     # 3. upper bound on the true divergence
     # renyi_bracket itself warns at alpha = 1e300 with means ~1e6 (bracket._edges overflows;
     # docs/handoff/issue-10-variational-fuzz.md): it is the reference only up to 1e200
