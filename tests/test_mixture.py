@@ -849,3 +849,133 @@ def test_monte_carlo_near_one_coverage():
             assert m.D >= 0.0
             covers += m.ci[0] <= ref <= m.ci[1]
         assert covers >= 177, (a, covers)
+
+
+# ----------------------------------------------------------------------------- issue 10: far means
+# Two renyi_quadrature defects found by the variational fuzzer (tests/fuzz): P and three
+# components whose means are 60-3000 P-standard deviations apart (1-D, variances as covariances).
+_FAR_P = Gaussian(-248.22309171110945, 3.5305856304085927)
+_FAR_Q = [
+    Gaussian(-57.8032273725901, 0.011644223751767876),
+    Gaussian(1547.5997776976105, 2.6701957668594583),
+    Gaussian(-4621.938692034305, 54.99075661406077),
+]
+
+
+def _far_logs(x, weights, comps):
+    """Independent log p and log Phi (numpy, written here) at the points x (1-D)."""
+    vp, mp_ = float(_FAR_P.variances[0]), float(_FAR_P.mean[0])
+    lp = -0.5 * (x - mp_) ** 2 / vp - 0.5 * math.log(2 * math.pi * vp)
+    terms = [
+        math.log(w) - 0.5 * (x - float(c.mean[0])) ** 2 / float(c.variances[0])
+        - 0.5 * math.log(2 * math.pi * float(c.variances[0]))
+        for w, c in zip(weights, comps, strict=True)
+    ]
+    top = np.max(terms, axis=0)
+    return lp, top + np.log(np.sum(np.exp(np.array(terms) - top), axis=0))
+
+
+def _check_certified(r):
+    """The invariant: finite D with a finite error, or converged False with error inf."""
+    assert r.error == r.error and r.D == r.D, r  # never NaN
+    assert math.isfinite(r.D), r
+    assert math.isfinite(r.error) or (r.error == math.inf and not r.converged), r
+
+
+def test_quadrature_issue_10_far_means_alpha_5():
+    """alpha = 5: D_5(P||Q_3) < inf so the divergence is finite, but the maximiser stopped
+    8100 nats below the maximum of log f (x = 9.59), the e^700 cap then lost mass and the
+    integrand-whitened run returned D = inf with error NaN. Reference: trapezoid rule of
+    exp(log f - max) on 600001 points of [-50, 70] (step 2e-4, 12 points per standard
+    deviation 2.4e-3 of the peak: spectrally accurate; log f < max - 4000 at both ends)."""
+    w = [0.036415790347966916, 0.5371627693326871, 0.426421440319346]
+    mix = GaussianMixture(w, _FAR_Q)
+    x = np.linspace(-50.0, 70.0, 600_001)
+    lp, lq = _far_logs(x, w, _FAR_Q)
+    lf = 5.0 * lp - 4.0 * lq
+    top = float(np.max(lf))
+    assert lf[0] < top - 4000.0 and lf[-1] < top - 4000.0
+    ref = (top + math.log(np.trapezoid(np.exp(lf - top), x))) / 4.0
+    with _no_warnings():
+        r = renyi_quadrature(_FAR_P, mix, 5.0)
+    _check_certified(r)
+    assert r.converged and abs(r.D - ref) <= r.error + 1e-9 * ref, (r, ref)
+    assert abs(r.D - 183276.9858) < 1e-3
+
+
+def test_quadrature_issue_10_capped_exponent_never_silent(monkeypatch):
+    """With the gradient ascent disabled (the old Nelder-Mead-only maximiser), the e^700 cap
+    is detected and the maximum raised: same value. A run that fails outright leaves the other
+    one uncertified: finite D, error inf, converged False (never NaN, never D = inf)."""
+    import mis_theory.mixture as M
+
+    w = [0.036415790347966916, 0.5371627693326871, 0.426421440319346]
+    mix = GaussianMixture(w, _FAR_Q)
+    monkeypatch.setattr(M._LogF, "value_grad", lambda self, x: (-1e300, np.zeros_like(x)))
+    r = M.renyi_quadrature(_FAR_P, mix, 5.0)
+    _check_certified(r)
+    assert abs(r.D - 183276.9858) < 1e-3 and r.converged
+    monkeypatch.undo()
+    real = M._quad_log_integral
+    calls = []
+
+    def first_fails(*args, **kw):
+        calls.append(1)
+        return (math.inf, math.nan) if len(calls) == 1 else real(*args, **kw)
+
+    monkeypatch.setattr(M, "_quad_log_integral", first_fails)
+    r = M.renyi_quadrature(_FAR_P, mix, 5.0)
+    _check_certified(r)
+    assert r.error == math.inf and not r.converged and abs(r.D - 183276.9858) < 1e-3
+
+
+def _small_alpha_reference(weights, comps, a):
+    """D_a by the cumulant form D = log1p(a K)/(a - 1), K = int Phi expm1(a v)/a, v = log p -
+    log Phi (no 1 - I cancellation), trapezoid on 40001 points of mu_k +- 40 sd_k per
+    component (the windows are disjoint: asserted; Phi-mass outside them < 1e-300)."""
+    win = sorted((float(c.mean[0]), 40.0 * math.sqrt(float(c.variances[0]))) for c in comps)
+    assert all(m1 + s1 < m2 - s2 for (m1, s1), (m2, s2) in zip(win, win[1:]))
+    K = 0.0
+    for m, s in win:
+        x = np.linspace(m - s, m + s, 40_001)
+        lp, lq = _far_logs(x, weights, comps)
+        K += float(np.trapezoid(np.exp(lq) * np.expm1(a * (lp - lq)) / a, x))
+    return math.log1p(a * K) / (a - 1.0)
+
+
+def test_quadrature_issue_10_small_alpha_far_means():
+    """alpha in [1e-15, 1e-3], mixture of the two first components (weights 0.9996, 3.9e-4):
+    D ~ 5300 alpha. The breakpoints stopped 6 sd beyond each centre, so one cell ran from
+    6 sd of the narrow component to the next centre 8000 sd away and QUADPACK never saw that
+    component's 9.9e-10 tail (log I off by 1e-9, error 3.5e-13; at alpha = 1e-15 D = 9.9e-10
+    against 5.3e-12). References: 40-digit mpmath.quad of p^a Phi^(1-a) at alpha = 1e-12
+    (the fuzzer's case) and the cumulant-form trapezoid above at every alpha; the harmonic
+    bound (an upper bound) must not be exceeded beyond the error."""
+    w = [0.9996083146075878, 0.0003916853924121879]
+    comps = _FAR_Q[:2]
+    mix = GaussianMixture(w, comps)
+    with mp.workdps(40):
+        a = mp.mpf(1e-12)
+
+        def lpdf(x, m, v):
+            return -((x - m) ** 2) / (2 * v) - mp.log(2 * mp.pi * v) / 2
+
+        def f(x):
+            lq = mp.log(mp.fsum(wk * mp.exp(lpdf(x, c.mean[0], c.variances[0]))
+                                for wk, c in zip(w, comps, strict=True)))
+            return mp.exp(a * lpdf(x, _FAR_P.mean[0], _FAR_P.variances[0]) + (1 - a) * lq)
+
+        pts = sorted({float(c.mean[0]) + k * math.sqrt(float(c.variances[0]))
+                      for c in [_FAR_P, *comps] for k in (-40, -10, -3, 0, 3, 10, 40)})
+        mp_ref = float(mp.log(mp.quad(f, [-mp.inf, *pts, mp.inf])) / (a - 1))
+    r = renyi_quadrature(_FAR_P, mix, 1e-12)
+    assert abs(r.D - mp_ref) <= r.error, (r, mp_ref)
+    assert abs(_small_alpha_reference(w, comps, 1e-12) - mp_ref) < 1e-6 * mp_ref
+    for a_ in (1e-15, 1e-13, 1e-10, 1e-8, 1e-6, 1e-4, 1e-3):
+        with _no_warnings():
+            r = renyi_quadrature(_FAR_P, mix, a_)
+        _check_certified(r)
+        ref = _small_alpha_reference(w, comps, a_)
+        h = harmonic_mean_bound(_FAR_P, mix, a_).D
+        assert abs(r.D - ref) <= r.error + 1e-9 * ref, (a_, r, ref)
+        assert r.D - r.error <= h, (a_, r, h)
