@@ -120,6 +120,112 @@ def _log_spectrum(p: Gaussian, q: Gaussian) -> NDArray[np.float64] | None:
         return np.sort(2.0 * np.log(sv))
 
 
+_TINY = float(np.finfo(np.float64).tiny)
+_NEAR = 0.25  # |v| <= 1/4: series for log1p(v) - v (|w| <= 1/7); beyond, log1p(v) - v
+
+
+def _log1p_minus(v: NDArray[np.float64]) -> NDArray[np.float64]:
+    r""":math:`\log(1 + v) - v` to a few ulps relative, for every :math:`v > -1`.
+
+    ``log1p(v) - v`` cancels for small :math:`|v|` (the value is :math:`-v^2/2`). On
+    :math:`|v| \le 1/4`, with :math:`w = v/(2 + v) \in [-1/7, 1/9]`,
+    :math:`\log(1+v) = 2\operatorname{artanh} w` and :math:`v = 2w/(1-w)`, so
+
+    .. math:: \log(1+v) - v = 2\,(\operatorname{artanh} w - w) - v w
+       = 2 w^3 \sum_{k \ge 0} \frac{w^{2k}}{2k+3} - v w,
+
+    whose two terms have opposite signs only for :math:`v > 0`, and there the first is at most
+    :math:`1/27` of the second; the series is summed until its tail is below
+    :math:`2^{-56}` of its first term (at most 10 terms). Outside that interval
+    ``log1p(v) - v`` cancels by at most a factor 9.3 (at :math:`v = 1/4`).
+    """
+    v = np.asarray(v, dtype=np.float64)
+    near = np.abs(v) <= _NEAR
+    if not near.any():
+        with np.errstate(divide="ignore"):  # v = -1: log 0 = -inf, intended
+            return np.asarray(np.log1p(v) - v, dtype=np.float64)
+    out = np.empty_like(v)
+    far = ~near
+    with np.errstate(divide="ignore"):
+        out[far] = np.log1p(v[far]) - v[far]
+    vn = v[near]
+    w = vn / (2.0 + vn)
+    w2 = w * w
+    top = float(np.max(w2))
+    n = 1 if top == 0.0 else max(1, min(10, math.ceil(-39.0 / math.log(top))))  # top^n < 2^-56
+    s = np.full_like(w, 1.0 / (2 * n + 3))
+    for k in range(n - 1, -1, -1):
+        s *= w2
+        s += 1.0 / (2 * k + 3)
+    s *= w2
+    s *= 2.0 * w
+    s -= vn * w
+    out[near] = s
+    return out
+
+
+def _covariance_terms(
+    lam: NDArray[np.float64], loglam: NDArray[np.float64], alpha: float, ok: NDArray[np.bool_]
+) -> NDArray[np.float64]:
+    r"""Per eigenvalue, twice the covariance part of :math:`D_\alpha`, without cancellation:
+
+    .. math:: t(\lambda) = \frac{\log(\alpha + (1-\alpha)\lambda) - (1-\alpha)\log\lambda}
+       {1-\alpha}, \qquad t = \lambda - 1 - \log\lambda \ \ (\alpha = 1),
+
+    so that :math:`D_\alpha = \tfrac\alpha2\sum_i y_i^2/(\alpha + (1-\alpha)\lambda_i)
+    + \tfrac12\sum_i t(\lambda_i)`. With :math:`\varphi(c, z) = \log(1 + cz) - c\log(1+z)`,
+    the numerator is :math:`\varphi(\alpha, 1/\lambda - 1)` (as :math:`\alpha + (1-\alpha)
+    \lambda = \lambda(1 + \alpha(1/\lambda - 1))`) and also :math:`\varphi(1-\alpha,
+    \lambda - 1)`. The first form is used for :math:`\alpha \le 1/2`, the second (divided by
+    :math:`c = 1-\alpha`, exact) above, so the weight c is at most 1/2. For
+    :math:`|z| \le 1/4`, :math:`\varphi = r(cz) - c\,r(z)` with :math:`r(v) = \log(1+v)
+    - v` from :func:`_log1p_minus`: two terms of the same sign for :math:`c < 0`, and for
+    :math:`0 < c \le 1/2` the first is at most about c times the second. Elsewhere
+    ``log1p(c z) - c log(1+z)`` (with :math:`\log(1+z) = \pm\log\lambda`) cancels by at most a
+    factor 37 (at :math:`c = 1/2`, :math:`z = 1/4`; a grid over c and z), about 1e-14 relative. The former evaluation, ``log1p((alpha-1)(1-lam))/(alpha-1) + log(lam)``, formed
+    :math:`\alpha + (1-\alpha)\lambda` as 1 plus a number near -1 when :math:`\alpha \to 0`
+    and :math:`\lambda \ll 1`, an absolute error :math:`\epsilon/\lambda` in the logarithm:
+    1.1e-8 nats at :math:`\alpha = 10^{-20}`, for a divergence of 2.8e-12 (issue 10).
+
+    ``loglam`` is :math:`\log\lambda` (exact where :math:`\lambda` overflows to inf or
+    underflows to 0); entries where ``ok`` is False (:math:`\Sigma_\alpha` not positive
+    definite) come out as 0.
+    """
+    lam, loglam, ok = np.broadcast_arrays(lam, loglam, ok)
+    a = alpha
+    out = np.zeros(lam.shape)
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        if a <= 0.5:
+            m = 1.0 / lam - 1.0  # lam = 0 (underflow): inf; lam = inf: -1, and log1p(-a) is exact
+            near = ok & (np.abs(m) <= _NEAR)
+            far = ok & ~near & np.isfinite(m)
+            zero = ok & np.isinf(m)
+            mn = m[near]
+            out[near] = _log1p_minus(a * mn) - a * _log1p_minus(mn)
+            out[far] = np.log1p(a * m[far]) + a * loglam[far]
+            # 1 + a (1/lam - 1) with 1/lam beyond float range: from log(1/lam) = -log(lam)
+            out[zero] = np.logaddexp(math.log1p(-a), math.log(a) - loglam[zero]) + a * loglam[zero]
+            return out / (1.0 - a)
+        c = 1.0 - a
+        z = lam - 1.0  # lam = inf: inf, finite only for c > 0 (below)
+        near = ok & (np.abs(z) <= _NEAR)
+        big = ok & np.isinf(z)
+        far = ok & ~near & ~big
+        zn = z[near]
+        if c == 0.0:  # the KL limit: lam - 1 - log(lam)
+            out[near] = -_log1p_minus(zn)
+            out[far] = z[far] - loglam[far]
+            out[big] = np.inf
+            return out
+        out[near] = _log1p_minus(c * zn) / c - _log1p_minus(zn)
+        out[far] = np.log1p(c * z[far]) / c - loglam[far]
+        if c > 0.0:  # log(a + c lam) = log(c) + log(lam) + O(1/lam), lam > 1e308
+            out[big] = (math.log(c) + a * loglam[big]) / c
+        else:
+            out[big] = np.inf  # not reached: ok is False where lam = inf and alpha > 1
+    return out
+
+
 def _divergence_from_spectrum(
     lam: NDArray[np.float64],
     y2: NDArray[np.float64],
@@ -132,7 +238,8 @@ def _divergence_from_spectrum(
 
     ``loglam`` (optional) is :math:`\log\lambda` computed without forming :math:`\lambda`
     (for diagonal pairs, ``log var_P - log var_Q``), exact where :math:`\lambda` itself
-    overflows to ``inf`` or underflows to 0 (variance ratios beyond 1e308).
+    overflows to ``inf`` or underflows to 0 (variance ratios beyond 1e308). The covariance
+    part is :func:`_covariance_terms` (no cancellation at any order).
     """
     u = alpha - 1.0
     # overflow means a term beyond float range (the divergence is then +inf, or the term is
@@ -140,8 +247,14 @@ def _divergence_from_spectrum(
     with np.errstate(over="ignore", divide="ignore"):
         if loglam is None:
             loglam = np.log(lam)
-        big = np.isinf(lam)  # lam overflowed; only alpha < 1 keeps the divergence finite then
-        denom = np.ones_like(lam) if u == 0.0 else 1.0 - u * (lam - 1.0)  # alpha + (1-alpha) lam
+        # Sigma_alpha in the whitened basis: alpha + (1 - alpha) lam. Below alpha = 1 a sum of
+        # two positive terms (1 - u (lam - 1) formed it as 1 plus a number near -1 at small
+        # alpha and lam: relative error eps / lam); above, as before (the finiteness test
+        # of renyi_finite).
+        if u < 0.0:
+            denom = alpha + (-u) * lam
+        else:
+            denom = np.ones_like(lam) if u == 0.0 else 1.0 - u * (lam - 1.0)
         ok = denom > 0.0
         finite = np.all(ok, axis=axis)
         safe = np.where(ok, denom, 1.0)
@@ -157,16 +270,8 @@ def _divergence_from_spectrum(
         else:
             terms = y2 / safe
         quad = 0.5 * alpha * np.sum(terms, axis=axis)
-        if u == 0.0:
-            logterm = 1.0 - lam
-        else:
-            # u (1 - lam) overflows only where masked (denom <= 0) or lam = inf
-            logterm = np.log1p(np.where(ok & ~big, u * (1.0 - np.where(big, 1.0, lam)), 0.0)) / u
-            if u < 0.0 and big.any():
-                # log(alpha + (1 - alpha) lam) = log(1 - alpha) + log lam + O(1/lam), lam > 1e308
-                logterm = np.where(big & ok, (math.log(-u) + loglam) / u, logterm)
-        det = -0.5 * np.sum(logterm + loglam, axis=axis)
-        out = quad + det
+        cov = 0.5 * np.sum(_covariance_terms(lam, loglam, alpha, ok), axis=axis)
+        out = quad + cov
     # Round-off can make a true zero come out as -1e-17; the divergence is non-negative.
     out = np.maximum(out, 0.0)
     return np.where(finite, out, np.inf)
@@ -561,10 +666,11 @@ def _matrix_diagonal(
             diff = targets.means[s:e, None, :] - behaviours.means[None, :, :]
             out[s:e] = np.sum(diff * diff * half_a / var, axis=-1)
         return out
-    # sum_i log(lam_i) separates into log|Sigma_P| - log|Sigma_Q|; only log1p is pairwise.
+    # per element log(lam) and _covariance_terms, as renyi_divergence: splitting off
+    # sum_i log(lam_i) = log|Sigma_P| - log|Sigma_Q| cancelled at small alpha (issue 10)
     u = a - 1.0
     inv_vq = 1.0 / vq
-    logdet_gap = targets.logdets[:, None] - behaviours.logdets[None, :]
+    log_vp, log_vq = np.log(vp), np.log(vq)
     # variance ratios beyond float range (lam = inf): the slow, overflow-safe path
     extreme = float(np.max(vp)) * float(np.max(inv_vq)) > 1e300 or not np.isfinite(inv_vq).all()
     if extreme:
@@ -572,17 +678,20 @@ def _matrix_diagonal(
     for s in range(0, K, block):
         e = min(K, s + block)
         lam = vp[s:e, None, :] * inv_vq[None, :, :]
+        with np.errstate(divide="ignore"):
+            loglam = np.log(lam)
+        sub = lam < _TINY  # subnormal or 0: log from the variances
+        if sub.any():
+            loglam = np.where(sub, log_vp[s:e, None, :] - log_vq[None, :, :], loglam)
         diff = targets.means[s:e, None, :] - behaviours.means[None, :, :]
-        denom = 1.0 - u * (lam - 1.0)
+        # alpha + (1 - alpha) lam, as _divergence_from_spectrum forms it
+        denom = a + (-u) * lam if u < 0.0 else 1.0 - u * (lam - 1.0)
         ok = denom > 0.0
         finite = np.all(ok, axis=-1)
         safe = np.where(ok, denom, 1.0)
         quad = (0.5 * a) * np.einsum("kjd,kjd->kj", diff * diff, inv_vq[None, :, :] / safe)
-        if u == 0.0:
-            logterm = np.sum(1.0 - lam, axis=-1)
-        else:
-            logterm = np.sum(np.log1p(np.where(ok, u * (1.0 - lam), 0.0)), axis=-1) / u
-        block_out = np.maximum(quad - 0.5 * (logterm + logdet_gap[s:e]), 0.0)
+        cov = 0.5 * np.sum(_covariance_terms(lam, loglam, a, ok), axis=-1)
+        block_out = np.maximum(quad + cov, 0.0)
         out[s:e] = np.where(finite, block_out, np.inf)
     return out
 
