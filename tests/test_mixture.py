@@ -934,7 +934,7 @@ def _small_alpha_reference(weights, comps, a):
     log Phi (no 1 - I cancellation), trapezoid on 40001 points of mu_k +- 40 sd_k per
     component (the windows are disjoint: asserted; Phi-mass outside them < 1e-300)."""
     win = sorted((float(c.mean[0]), 40.0 * math.sqrt(float(c.variances[0]))) for c in comps)
-    assert all(m1 + s1 < m2 - s2 for (m1, s1), (m2, s2) in zip(win, win[1:]))
+    assert all(m1 + s1 < m2 - s2 for (m1, s1), (m2, s2) in zip(win[:-1], win[1:], strict=True))
     K = 0.0
     for m, s in win:
         x = np.linspace(m - s, m + s, 40_001)
