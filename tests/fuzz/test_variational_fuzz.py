@@ -30,7 +30,7 @@ Invariants for valid inputs, each against an independent computation (what it wo
    measured against mpmath per case; 3 does not.)
 3. ``D`` upper-bounds the true divergence: ``D >= renyi_quadrature(...).D - error`` for a
    Gaussian target in d = 1 (alpha >= 1e-6, converged results: the two quadrature defects
-   this fuzzer found are pinned by strict-xfail tests below; d = 2 in
+   this fuzzer found, fixed since, have regression tests below; d = 2 in
    :func:`test_upper_bounds_quadrature_2d`), and ``D >= renyi_bracket(...,
    variational=False).lower`` (a certified lower bound that does not use this function) up
    to alpha = 1e200; tolerance ``max(1e-12, 16 d eps kappa) (1 + D)`` (closed-form rounding
@@ -59,7 +59,7 @@ Invalid inputs must raise ``ValueError``/``TypeError`` whose message names the a
 Sizes: the ``ci`` profile (derandomised, the default) runs 200 valid examples (alpha < 1: 55,
 = 1: 10, (1, 2]: 71, > 2: 64; 49 with D = inf, 44 exact cases, 113 harmonic equalities, 146
 bracket and 41 quadrature comparisons, 7 quadrature refusals at absurd alpha), 150 invalid
-ones, 4 two-dimensional quadratures, the regression tests and 3 strict xfails: about 35-40 s
+ones, 4 two-dimensional quadratures, the regression tests: about 35-40 s
 of CPU in all (``COUNTS`` holds the per-invariant counts). ``HYPOTHESIS_PROFILE=thorough``
 draws 20x more (about 7.5 min). Command:
 ``python -m pytest tests/fuzz/test_variational_fuzz.py -q -p no:cacheprovider``.
@@ -477,14 +477,13 @@ _FAR_Q = [Gaussian(-57.8032273725901, 0.011644223751767876),
           Gaussian(-4621.938692034305, 54.99075661406077)]
 
 
-@pytest.mark.xfail(strict=True, reason="renyi_quadrature defect found by this fuzzer (not fixed: "
-                   "docs/handoff/issue-10-variational-fuzz.md)")
 def test_known_quadrature_defect_inf_for_finite_divergence() -> None:
-    """alpha = 5, d = 1: D_5(P||Q_3) < inf, so the mixture divergence is finite: 183276.99
+    """Regression (was a strict xfail; fixed in renyi_quadrature by commit 40436a0):
+    alpha = 5, d = 1: D_5(P||Q_3) < inf, so the mixture divergence is finite: 183276.99
     nats by a 1e6-point trapezoid rule of log f on [-50, 70] (the integrand's maximum is at
     x = 9.59; the variational bound is 183352.13), but renyi_quadrature returns D = inf with
-    error NaN (its maximiser stops at a wrong point; the P-coordinate run alone gives
-    181427, 1850 nats low, with error 1e-9)."""
+    error NaN before the fix (its maximiser stopped at a wrong point; the P-coordinate run
+    alone gave 181427, 1850 nats low, with error 1e-9)."""
     from scipy.special import logsumexp
 
     w = [0.036415790347966916, 0.5371627693326871, 0.426421440319346]
@@ -502,21 +501,20 @@ def test_known_quadrature_defect_inf_for_finite_divergence() -> None:
     assert math.isfinite(q.D) and abs(q.D - D_ref) <= q.error + 1e-6 * D_ref
 
 
-@pytest.mark.xfail(strict=True, reason="renyi_quadrature defect found by this fuzzer (not fixed: "
-                   "docs/handoff/issue-10-variational-fuzz.md)")
 def test_known_quadrature_defect_error_floor_small_alpha() -> None:
-    """alpha = 1e-12: the quadrature (9.9e-10 .. 6.3e-9) exceeds the harmonic *upper* bound
-    (5.3e-9) by 1e-9 while claiming error 3.5e-13: its log-integral misses ~1e-9 of Phi."""
+    """Regression (was a strict xfail; fixed by commit 40436a0): at alpha = 1e-12 the
+    quadrature (6.3e-9) exceeded the harmonic *upper* bound (5.3e-9) while claiming error
+    3.5e-13: its log-integral missed ~1e-9 of Phi (a narrow component's tail)."""
     mix = GaussianMixture([0.9996083146075878, 0.0003916853924121879], _FAR_Q[:2])
     q = M.renyi_quadrature(_FAR_P, mix, 1e-12)
     h = M.harmonic_mean_bound(_FAR_P, mix, 1e-12).D
     assert q.D - q.error <= h
 
 
-@pytest.mark.xfail(strict=True, reason="mis_theory.renyi defect found by this fuzzer (not "
-                   "fixed, not in mixture.py: docs/handoff/issue-10-variational-fuzz.md)")
 def test_known_renyi_defect_small_alpha_floor() -> None:
-    """renyi_divergence has an absolute floor of ~1.1e-8 nats as alpha -> 0 for this pair
+    """Regression (was a strict xfail; fixed in mis_theory/renyi.py by another helper, in the
+    working tree at 13:47 UTC): renyi_divergence had an absolute floor of ~1.1e-8 nats as
+    alpha -> 0 for this pair
     (condition numbers 1e5; mpmath: 2.7e-12 at alpha = 1e-20, 0.0268582602 at 1e-10), beyond
     its stated allowance max(1e-12, 8 d eps kappa) relative (bracket._closed_form_rtol)."""
     p = Gaussian([0.0, 0.0], [[3.5039129392879813, -0.1158108506749281],
