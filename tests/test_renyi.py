@@ -13,7 +13,7 @@ import warnings
 import mpmath as mp
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import integrate
 
@@ -459,3 +459,118 @@ def test_row_full_covariances_matches_pairwise_and_mpmath():
                 fin = np.isfinite(ref)
                 assert np.array_equal(fin, np.isfinite(row))
                 np.testing.assert_allclose(row[fin], ref[fin], rtol=1e-12, atol=0.0)
+
+
+# --------------------------------------------------------------- issue 10: alpha -> 0 floor
+_EPS = float(np.finfo(np.float64).eps)
+# The fuzzer's pair (tests/fuzz/test_variational_fuzz.py), condition numbers ~1e5: the former
+# evaluation had an absolute floor ~1.1e-8 nats as alpha -> 0 (D = 2.76e-12 at 1e-20).
+_FLOOR_P = np.array([[3.5039129392879813, -0.1158108506749281],
+                     [-0.1158108506749281, 0.0038628801056714724]])
+_FLOOR_Q = np.array([[3424.2414433015524, 8032.527089838445],
+                     [8032.527089838445, 18844.012949956494]])
+
+
+def _documented_rtol(cov_p, cov_q, alpha):
+    """The allowance of bracket._closed_form_rtol, restated: max(1e-12, 8 d eps kappa), kappa
+    the larger condition number, and for alpha > 1 also lambda_max(alpha Sq + (alpha-1) Sp) /
+    lambda_min(Sigma_alpha)."""
+    d = cov_p.shape[0]
+    kappa = max(np.linalg.cond(cov_p), np.linalg.cond(cov_q))
+    if alpha > 1.0:
+        lo = np.linalg.eigvalsh(alpha * cov_q - (alpha - 1.0) * cov_p)[0]
+        hi = np.linalg.eigvalsh(alpha * cov_q + (alpha - 1.0) * cov_p)[-1]
+        if lo > 0.0:
+            kappa = max(kappa, hi / lo)
+    return max(1e-12, 8.0 * d * _EPS * min(kappa, 1.0 / _EPS))
+
+
+def _mp_closed_form_50(mu_p, cov_p, mu_q, cov_q, alpha):
+    return _mp_closed_form_full(mu_p, cov_p, mu_q, cov_q, alpha, dps=50)
+
+
+@pytest.mark.parametrize(
+    ("alpha", "expected"),
+    [(1e-20, 2.7592718124428573e-12), (1e-15, 2.7592710510926097e-7),
+     (1e-10, 0.02685826017391077), (1e-5, 4.3079761318290485), (0.5, 10.057048944088828)],
+)
+def test_small_alpha_no_absolute_floor(alpha, expected):
+    """The fuzzer's pair against the mpmath closed form at 50 digits (recomputed here; the
+    literal is that value to 17 digits): relative error within the documented allowance
+    (3.6e-10 here) at every order; the former code was off by 1.1e-8 nats absolute (4e3
+    relative at alpha = 1e-20). The single-pair, row and matrix paths all agree."""
+    from mis_theory.renyi import renyi_divergence_row
+
+    zero = np.zeros(2)
+    exact = float(_mp_closed_form_50(zero, _FLOOR_P, zero, _FLOOR_Q, alpha))
+    assert exact == pytest.approx(expected, rel=1e-15)
+    tol = _documented_rtol(_FLOOR_P, _FLOOR_Q, alpha)
+    p, q = Gaussian(zero, _FLOOR_P), Gaussian(zero, _FLOOR_Q)
+    assert abs(renyi_divergence(p, q, alpha) - exact) <= tol * exact
+    batch = GaussianBatch(np.zeros((2, 2)), np.array([_FLOOR_Q, _FLOOR_Q]))
+    assert np.all(np.abs(renyi_divergence_row(p, batch, alpha) - exact) <= tol * exact)
+    mat = renyi_divergence_matrix(GaussianBatch(zero[None], _FLOOR_P[None]), batch, alpha)
+    assert np.all(np.abs(mat - exact) <= tol * exact)
+
+
+@pytest.mark.parametrize("alpha", [1e-20, 1e-12, 1e-6, 0.3, 0.7, 1.0, 1.0 + 1e-9, 2.0, 1e3])
+def test_diagonal_matrix_path_small_variance_ratios(alpha):
+    """Diagonal matrix path (its own vectorised code) against mpmath at 50 digits: variance
+    ratios 1e-9 .. 1e3, where 1 - (alpha-1)(lam-1) cancelled at small alpha."""
+    vp = np.array([[1e-9, 2.0], [0.5, 1.0]])
+    vq = np.array([[1.0, 1.5], [3e-3, 1e3], [1.2, 0.9]])
+    mt, mb = np.array([[0.1, -0.2], [0.0, 0.3]]), np.array([[0.0, 0.0], [1.0, 0.0], [0.2, 0.1]])
+    mat = renyi_divergence_matrix(GaussianBatch(mt, vp), GaussianBatch(mb, vq), alpha)
+    for k in range(2):
+        for j in range(3):
+            cp, cq = np.diag(vp[k]), np.diag(vq[j])
+            exact = _mp_closed_form_50(mt[k], cp, mb[j], cq, alpha)
+            if mp.isinf(exact):
+                assert mat[k, j] == math.inf
+                continue
+            exact = float(exact)
+            assert abs(mat[k, j] - exact) <= _documented_rtol(cp, cq, alpha) * exact, (k, j)
+            assert mat[k, j] == pytest.approx(renyi_divergence(
+                Gaussian(mt[k], vp[k]), Gaussian(mb[j], vq[j]), alpha), rel=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.integers(1, 3),
+    st.floats(0.0, 8.0),
+    st.floats(0.0, 8.0),
+    st.floats(-20.0, 3.0),
+    st.booleans(),
+)
+def test_documented_allowance_every_order(seed, d, log_cond_p, log_cond_q, log_alpha, gap):
+    """Random full covariances (condition numbers 10^0 .. 10^8, scales 1e-3 .. 1e3, one seed
+    for both, so never equal), orders log-uniform in [1e-20, 1e3], with or without a mean gap:
+    renyi_divergence and the batched row are within the documented allowance (relative to D)
+    of the mpmath closed form at 50 digits, and inf exactly where it is."""
+    from mis_theory.renyi import renyi_divergence_row
+
+    rng = np.random.default_rng(np.random.SeedSequence(seed))
+    alpha = 10.0**log_alpha
+
+    def rcov(log_cond):
+        o, _ = np.linalg.qr(rng.standard_normal((d, d)))
+        ev = 10.0 ** rng.uniform(0.0, log_cond, d)
+        ev[0], ev[-1] = 1.0, 10.0**log_cond
+        c = (o * ev) @ o.T * 10.0 ** rng.uniform(-3.0, 3.0)
+        return (c + c.T) / 2
+
+    cp, cq = rcov(log_cond_p), rcov(log_cond_q)
+    mu_p = rng.standard_normal(d) * (10.0 ** rng.uniform(-3.0, 2.0) if gap else 0.0)
+    mu_q = np.zeros(d)
+    exact = _mp_closed_form_50(mu_p, cp, mu_q, cq, alpha)
+    p = Gaussian(mu_p, cp)
+    got = renyi_divergence(p, Gaussian(mu_q, cq), alpha)
+    row = renyi_divergence_row(p, GaussianBatch(mu_q[None], cq[None]), alpha)[0]
+    if mp.isinf(exact):
+        assert got == math.inf and row == math.inf
+        return
+    exact = float(exact)
+    tol = _documented_rtol(cp, cq, alpha) * exact
+    assert abs(got - exact) <= tol, (got, exact, alpha)
+    assert abs(row - exact) <= tol, (row, exact, alpha)
