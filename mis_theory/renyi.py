@@ -23,9 +23,11 @@ Computation. With :math:`\Sigma_Q = L L^\top` (Cholesky), let
     D_\alpha = \frac{\alpha}{2}\sum_i \frac{y_i^2}{1 - u(\lambda_i - 1)}
     - \frac12 \sum_i \Bigl[\frac{\log(1 + u(1-\lambda_i))}{u} + \log\lambda_i\Bigr],
 
-which is finite iff :math:`1 + u(1-\lambda_i) > 0` for every i. ``log1p(x)/u`` is evaluated
-without cancellation, so the limit :math:`\alpha \to 1` (KL) is continuous to machine
-precision. Only triangular solves, a Cholesky factor and a symmetric eigendecomposition are
+which is finite iff :math:`1 + u(1-\lambda_i) > 0` for every i. Each bracket is evaluated
+without cancellation at every order (:func:`_covariance_terms`): the limit
+:math:`\alpha \to 1` (KL) is continuous to machine precision, and as :math:`\alpha \to 0`
+the divergence (of order :math:`\alpha`) keeps its relative accuracy (the former
+``log1p(u(1-lam))/u + log(lam)`` had an absolute floor of 1.1e-8 nats there, issue 10). Only triangular solves, a Cholesky factor and a symmetric eigendecomposition are
 used: never an inverse or a determinant.
 """
 
