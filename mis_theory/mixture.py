@@ -1151,15 +1151,10 @@ def _box_and_points(
     # means: 8100 nats low, and the e^700 clip then lost 1850 nats; issue 10): gradient
     # ascent from every candidate as well, keep the best point.
     lf = _LogF(p, q, a)
-
-    def neg_vg(x: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
-        v, g = lf.value_grad(x)
-        return -v, -g
-
     for x0 in cand:
         with np.errstate(over="ignore", invalid="ignore"):
             rb = optimize.minimize(
-                neg_vg,
+                lf.neg_value_grad,
                 x0,
                 jac=True,
                 method="BFGS",
@@ -1841,6 +1836,11 @@ class _LogF:
         v, g, _ = self.all(x, hess=False)
         return v, g
 
+    def neg_value_grad(self, x: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
+        """``-log f`` and its gradient (the objective of the maximisers below)."""
+        v, g = self.value_grad(x)
+        return -v, -g
+
     def all(
         self, x: NDArray[np.float64], hess: bool = True
     ) -> tuple[float, NDArray[np.float64], NDArray[np.float64] | None]:
@@ -1875,17 +1875,12 @@ def _laplace_modes(
     modes: list[tuple[NDArray[np.float64], NDArray[np.float64], float]] = []
     d = p.dim
     lf = _LogF(p, q, a)
-
-    def neg(x: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
-        v, g = lf.value_grad(x)
-        return -v, -g
-
     for x0 in starts:
         # at absurd orders (alpha = 1e160) log f overflows along the BFGS line search: such a
         # start gives no mode (no RuntimeWarning; the caller then refuses clearly; issue 10)
         with np.errstate(over="ignore", invalid="ignore"):
             res = optimize.minimize(
-                neg, x0, jac=True, method="BFGS", options={"gtol": 1e-9, "maxiter": 300}
+                lf.neg_value_grad, x0, jac=True, method="BFGS", options={"gtol": 1e-9, "maxiter": 300}
             )
             x = res.x
             val, _, H = lf.all(x)
